@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.22)
+project(cdm VERSION 0.1.0 LANGUAGES C CXX)
+
+option(CDM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CDM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(CdmHelpers)
+include(CdmDependencies)
+
+add_subdirectory(cdm/core)
+add_subdirectory(envs)
+add_subdirectory(cdm)
+add_subdirectory(baselines)
+add_subdirectory(experiments)
+
+if(CDM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CDM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

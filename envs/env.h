@@ -1,0 +1,122 @@
+#pragma once
+// The environment interface shared by every task, real and simulated.
+//
+// An Env owns its full physical state and its own random stream. step() and
+// reset() write the observation into a caller-provided buffer, so a collection
+// loop can write straight into reused storage without allocating.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/types.h>
+
+#include "cdm/core/config.h"
+
+namespace cdm::envs {
+
+// Static facts of an environment instance.
+struct EnvSpec {
+  std::string name;
+  int obs_dim = 0;              // observation length
+  int act_dim = 0;              // action length
+  int state_dim = 0;            // full physical state length (qpos then qvel for MuJoCo)
+  std::vector<double> act_low;  // action lower bounds (native units)
+  std::vector<double> act_high; // action upper bounds (native units)
+  int max_episode_steps = 0;    // time limit of one episode (0 = none)
+  double dt = 0.0;              // seconds of simulated time per step
+};
+
+// Outcome of one step (the observation goes to the caller's buffer).
+struct StepInfo {
+  double reward = 0.0;
+  bool terminated = false;  // the task ended (e.g. the pole fell)
+  bool truncated = false;   // the time limit cut the episode
+};
+
+// Convenience result of the allocating step() overload.
+struct StepResult {
+  std::vector<double> obs;
+  double reward = 0.0;
+  bool terminated = false;
+  bool truncated = false;
+};
+
+// Options every environment understands (config section `env`).
+struct EnvOptions : config::Section {
+  std::string name = "pendulum";  // registered environment name
+  int max_episode_steps = 0;      // episode length; 0 keeps the environment's default
+  double reset_noise = 1.0;       // scale of the reset distribution's width; 0 = nominal start state
+  int version = 4;                // Gymnasium version semantics for MuJoCo tasks (4 or 5)
+  void visit(config::Visitor& v) override;
+  void validate() const override;
+};
+
+class Env {
+ public:
+  virtual ~Env() = default;
+
+  virtual const EnvSpec& spec() const = 0;
+  // Seeds the environment's random stream (reset distribution).
+  virtual void seed(uint64_t seed) = 0;
+  // Samples a start state and writes its observation (obs_dim values).
+  virtual void reset(double* obs) = 0;
+  // Applies one action (act_dim values, native units) and writes the new observation.
+  virtual StepInfo step(const double* action, double* obs) = 0;
+  // Writes the observation of the current state.
+  virtual void observe(double* obs) const = 0;
+  // Full physical state (state_dim values).
+  virtual std::vector<double> state() const = 0;
+  // Sets the full physical state exactly; throws cdm::InputError on a wrong length
+  // or a non-finite value.
+  virtual void set_state(const std::vector<double>& state) = 0;
+
+  // Batched reward of transitions (obs, act, next_obs): tensors [B, obs_dim],
+  // [B, act_dim] (native units), [B, obs_dim]; returns [B]. Agrees with step().
+  virtual torch::Tensor reward(const torch::Tensor& obs, const torch::Tensor& act,
+                               const torch::Tensor& next_obs) const = 0;
+  // Batched termination of next observations [B, obs_dim]; returns a bool [B].
+  virtual torch::Tensor terminated(const torch::Tensor& next_obs) const = 0;
+
+  // Steps taken since the last reset.
+  virtual int elapsed_steps() const = 0;
+
+  // Seeds, resets and returns the observation.
+  std::vector<double> reset(uint64_t seed);
+  // Resets with the current random stream and returns the observation.
+  std::vector<double> reset();
+  // Steps and returns the observation with the outcome; checks the action length.
+  StepResult step(const std::vector<double>& action);
+};
+
+// Forwards everything to an inner environment; wrappers override what they change.
+class EnvWrapper : public Env {
+ public:
+  explicit EnvWrapper(std::unique_ptr<Env> inner) : inner_(std::move(inner)) {}
+  const EnvSpec& spec() const override { return inner_->spec(); }
+  void seed(uint64_t s) override { inner_->seed(s); }
+  void reset(double* obs) override { inner_->reset(obs); }
+  StepInfo step(const double* action, double* obs) override { return inner_->step(action, obs); }
+  void observe(double* obs) const override { inner_->observe(obs); }
+  std::vector<double> state() const override { return inner_->state(); }
+  void set_state(const std::vector<double>& s) override { inner_->set_state(s); }
+  torch::Tensor reward(const torch::Tensor& o, const torch::Tensor& a, const torch::Tensor& n) const override {
+    return inner_->reward(o, a, n);
+  }
+  torch::Tensor terminated(const torch::Tensor& n) const override { return inner_->terminated(n); }
+  int elapsed_steps() const override { return inner_->elapsed_steps(); }
+  Env& inner() { return *inner_; }
+  const Env& inner() const { return *inner_; }
+
+  using Env::reset;
+  using Env::step;
+
+ protected:
+  std::unique_ptr<Env> inner_;
+};
+
+// Checks a state vector's length and finiteness; throws cdm::InputError naming `env`.
+void check_state(const std::string& env, const std::vector<double>& state, size_t expected);
+
+}  // namespace cdm::envs

@@ -1,0 +1,45 @@
+#pragma once
+// Pendulum-v1 (Gymnasium), exactly: g = 10, dt = 0.05, semi-implicit Euler,
+// cost from the pre-update state with the clipped torque. State (θ, θ̇),
+// θ = 0 upright; observation (cos θ, sin θ, θ̇).
+
+#include "cdm/core/random.h"
+#include "envs/env.h"
+
+namespace cdm::envs {
+
+class Pendulum : public Env {
+ public:
+  static constexpr double kGravity = 10.0;
+  static constexpr double kMass = 1.0;
+  static constexpr double kLength = 1.0;
+  static constexpr double kDt = 0.05;
+  static constexpr double kMaxSpeed = 8.0;
+  static constexpr double kMaxTorque = 2.0;
+
+  explicit Pendulum(const EnvOptions& options = {});
+
+  const EnvSpec& spec() const override { return spec_; }
+  void seed(uint64_t s) override { rng_.seed_with(s); }
+  void reset(double* obs) override;
+  StepInfo step(const double* action, double* obs) override;
+  void observe(double* obs) const override;
+  std::vector<double> state() const override { return {theta_, theta_dot_}; }
+  void set_state(const std::vector<double>& s) override;
+  torch::Tensor reward(const torch::Tensor& obs, const torch::Tensor& act,
+                       const torch::Tensor& next_obs) const override;
+  torch::Tensor terminated(const torch::Tensor& next_obs) const override;
+  int elapsed_steps() const override { return steps_; }
+
+  // ((x + π) mod 2π) − π with floor-mod, as Gymnasium's angle_normalize.
+  static double angle_normalize(double x);
+
+ private:
+  EnvSpec spec_;
+  double reset_noise_;
+  Rng rng_;
+  double theta_ = 0.0, theta_dot_ = 0.0;
+  int steps_ = 0;
+};
+
+}  // namespace cdm::envs

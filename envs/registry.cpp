@@ -1,0 +1,49 @@
+#include "envs/registry.h"
+
+#include <fmt/format.h>
+
+#include "cdm/core/error.h"
+#include "envs/cartpole_continuous.h"
+#include "envs/pendulum.h"
+#include "envs/wrappers.h"
+
+namespace cdm::envs {
+
+const std::vector<EnvEntry>& registry() {
+  static const std::vector<EnvEntry> entries = {
+      {"pendulum", "Pendulum-v1: swing up and balance a rod (Gymnasium semantics)",
+       [](const EnvOptions& o) { return std::make_unique<Pendulum>(o); }},
+      {"cartpole_continuous", "continuous CartPole (mbrl-lib): balance a pole on a cart, force 10a",
+       [](const EnvOptions& o) { return std::make_unique<CartPoleContinuous>(o); }},
+  };
+  return entries;
+}
+
+std::vector<std::string> env_names() {
+  std::vector<std::string> names;
+  for (const auto& e : registry()) names.push_back(e.name);
+  return names;
+}
+
+bool is_registered(const std::string& name) {
+  for (const auto& e : registry())
+    if (e.name == name) return true;
+  return false;
+}
+
+std::unique_ptr<Env> make_env(const std::string& name, const EnvOptions& options) {
+  for (const auto& e : registry()) {
+    if (e.name != name) continue;
+    auto env = e.make(options);
+    const int limit = options.max_episode_steps > 0 ? options.max_episode_steps : env->spec().max_episode_steps;
+    if (limit > 0) env = std::make_unique<TimeLimit>(std::move(env), limit);
+    return env;
+  }
+  std::string names;
+  for (const auto& n : env_names()) names += (names.empty() ? "" : ", ") + n;
+  throw ConfigError(fmt::format("unknown environment '{}'; registered: {}", name, names));
+}
+
+std::unique_ptr<Env> make_env(const EnvOptions& options) { return make_env(options.name, options); }
+
+}  // namespace cdm::envs

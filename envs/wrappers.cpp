@@ -1,0 +1,58 @@
+#include "envs/wrappers.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include "cdm/core/error.h"
+
+namespace cdm::envs {
+
+TimeLimit::TimeLimit(std::unique_ptr<Env> inner, int max_steps)
+    : EnvWrapper(std::move(inner)), spec_(inner_->spec()), max_steps_(max_steps) {
+  if (max_steps < 1) throw ConfigError(fmt::format("time limit {}: must be >= 1", max_steps));
+  spec_.max_episode_steps = max_steps;
+}
+
+void TimeLimit::reset(double* obs) {
+  steps_ = 0;
+  inner_->reset(obs);
+}
+
+StepInfo TimeLimit::step(const double* action, double* obs) {
+  StepInfo info = inner_->step(action, obs);
+  ++steps_;
+  if (steps_ >= max_steps_) info.truncated = true;
+  return info;
+}
+
+RescaleAction::RescaleAction(std::unique_ptr<Env> inner) : EnvWrapper(std::move(inner)), spec_(inner_->spec()) {
+  const size_t m = static_cast<size_t>(spec_.act_dim);
+  scale_.resize(m);
+  offset_.resize(m);
+  buf_.resize(m);
+  for (size_t i = 0; i < m; ++i) {
+    scale_[i] = 0.5 * (spec_.act_high[i] - spec_.act_low[i]);
+    offset_[i] = 0.5 * (spec_.act_high[i] + spec_.act_low[i]);
+  }
+  spec_.act_low.assign(m, -1.0);
+  spec_.act_high.assign(m, 1.0);
+}
+
+StepInfo RescaleAction::step(const double* action, double* obs) {
+  for (size_t i = 0; i < buf_.size(); ++i) buf_[i] = offset_[i] + scale_[i] * action[i];
+  return inner_->step(buf_.data(), obs);
+}
+
+torch::Tensor RescaleAction::to_native(const torch::Tensor& act) const {
+  auto opts = act.options();
+  auto scale = torch::tensor(scale_, torch::kDouble).to(opts);
+  auto offset = torch::tensor(offset_, torch::kDouble).to(opts);
+  return act * scale + offset;
+}
+
+torch::Tensor RescaleAction::reward(const torch::Tensor& obs, const torch::Tensor& act,
+                                    const torch::Tensor& next_obs) const {
+  return inner_->reward(obs, to_native(act), next_obs);
+}
+
+}  // namespace cdm::envs

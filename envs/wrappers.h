@@ -1,0 +1,47 @@
+#pragma once
+// Environment wrappers: time limit and action rescaling.
+
+#include <memory>
+
+#include "envs/env.h"
+
+namespace cdm::envs {
+
+// Truncates episodes after `max_steps` steps (truncated, not terminated).
+class TimeLimit : public EnvWrapper {
+ public:
+  TimeLimit(std::unique_ptr<Env> inner, int max_steps);
+  const EnvSpec& spec() const override { return spec_; }
+  void reset(double* obs) override;
+  StepInfo step(const double* action, double* obs) override;
+  int elapsed_steps() const override { return steps_; }
+  using Env::reset;
+  using Env::step;
+
+ private:
+  EnvSpec spec_;
+  int max_steps_;
+  int steps_ = 0;
+};
+
+// Exposes actions in [−1, 1] and maps them affinely onto the inner bounds.
+class RescaleAction : public EnvWrapper {
+ public:
+  explicit RescaleAction(std::unique_ptr<Env> inner);
+  const EnvSpec& spec() const override { return spec_; }
+  StepInfo step(const double* action, double* obs) override;
+  torch::Tensor reward(const torch::Tensor& obs, const torch::Tensor& act,
+                       const torch::Tensor& next_obs) const override;
+  using Env::reset;
+  using Env::step;
+
+  // Maps a [−1, 1] action tensor [B, act_dim] onto the inner bounds.
+  torch::Tensor to_native(const torch::Tensor& act) const;
+
+ private:
+  EnvSpec spec_;
+  std::vector<double> scale_, offset_;
+  std::vector<double> buf_;
+};
+
+}  // namespace cdm::envs

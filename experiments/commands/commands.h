@@ -1,0 +1,20 @@
+#pragma once
+// Subcommands of the `cdm` program. Each adds itself to the app and sets the
+// action to run when it is selected.
+
+#include <functional>
+#include <iosfwd>
+
+namespace CLI {
+class App;
+}
+
+namespace cdm::experiments {
+
+// What a subcommand runs once parsing succeeded; returns the exit status.
+using Action = std::function<int(std::ostream& out)>;
+
+void add_envs_command(CLI::App& app, Action& action);
+void add_rollout_command(CLI::App& app, Action& action);
+
+}  // namespace cdm::experiments

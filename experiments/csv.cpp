@@ -1,0 +1,109 @@
+#include "experiments/csv.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <istream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "cdm/core/error.h"
+
+namespace cdm::experiments {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+// Parses one field; returns false when it is not a finite number.
+bool parse_double(const std::string& field, double& out) {
+  const std::string t = trim(field);
+  if (t.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtod(t.c_str(), &end);
+  if (end != t.c_str() + t.size() || errno == ERANGE) return false;
+  return std::isfinite(out);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string f;
+  std::stringstream ss(line);
+  while (std::getline(ss, f, ',')) fields.push_back(f);
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+}  // namespace
+
+std::vector<double> parse_number_list(const std::string& text, const std::string& what) {
+  std::vector<double> values;
+  const auto fields = split(text);
+  if (fields.empty()) throw InputError(fmt::format("{}: empty list", what));
+  for (size_t i = 0; i < fields.size(); ++i) {
+    double v = 0;
+    if (!parse_double(fields[i], v)) {
+      throw InputError(fmt::format("{}: value {} ('{}') is not a finite number", what, i + 1, trim(fields[i])));
+    }
+    values.push_back(v);
+  }
+  return values;
+}
+
+std::vector<std::vector<double>> read_numeric_csv(std::istream& in, size_t columns, const std::string& source) {
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  size_t line_no = 0;
+  bool first_content = true;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (trim(line).empty()) continue;
+    const auto fields = split(trim(line));
+    std::vector<double> row;
+    row.reserve(fields.size());
+    bool numeric = true;
+    size_t bad = 0;
+    for (size_t i = 0; i < fields.size(); ++i) {
+      double v = 0;
+      if (!parse_double(fields[i], v)) {
+        numeric = false;
+        bad = i;
+        break;
+      }
+      row.push_back(v);
+    }
+    if (!numeric) {
+      if (first_content) {  // a header line
+        first_content = false;
+        if (fields.size() != columns) {
+          throw InputError(fmt::format("{}: line {}: header has {} columns, expected {}", source, line_no,
+                                       fields.size(), columns));
+        }
+        continue;
+      }
+      throw InputError(fmt::format("{}: line {}: column {} ('{}') is not a finite number", source, line_no, bad + 1,
+                                   trim(fields[bad])));
+    }
+    first_content = false;
+    if (row.size() != columns) {
+      throw InputError(fmt::format("{}: line {}: {} columns, expected {}", source, line_no, row.size(), columns));
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::vector<std::vector<double>> read_numeric_csv_file(const std::string& path, size_t columns) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("cannot open '{}'", path));
+  return read_numeric_csv(in, columns, path);
+}
+
+}  // namespace cdm::experiments
