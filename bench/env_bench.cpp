@@ -19,12 +19,12 @@ void BM_EnvStep(benchmark::State& state, const std::string& name) {
       actions[static_cast<size_t>(i * spec.act_dim + j)] = rng.uniform(spec.act_low[j], spec.act_high[j]);
   std::vector<double> obs(static_cast<size_t>(spec.obs_dim));
   env->seed(0);
-  env->reset(obs.data());
+  env->reset_into(obs.data());
   int i = 0;
   for (auto _ : state) {
-    const auto info = env->step(&actions[static_cast<size_t>(i * spec.act_dim)], obs.data());
+    const auto info = env->step_into(&actions[static_cast<size_t>(i * spec.act_dim)], obs.data());
     benchmark::DoNotOptimize(obs.data());
-    if (info.terminated || info.truncated) env->reset(obs.data());
+    if (info.terminated || info.truncated) env->reset_into(obs.data());
     i = (i + 1) & (pool - 1);
   }
   state.SetItemsProcessed(state.iterations());

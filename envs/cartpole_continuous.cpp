@@ -23,7 +23,7 @@ bool CartPoleContinuous::is_terminal(const double* s) {
   return s[0] < -kXThreshold || s[0] > kXThreshold || s[2] < -kThetaThreshold || s[2] > kThetaThreshold;
 }
 
-void CartPoleContinuous::reset(double* obs) {
+void CartPoleContinuous::reset_into(double* obs) {
   for (double& v : s_) v = rng_.uniform(-0.05, 0.05) * reset_noise_;
   done_ = false;
   warned_ = false;
@@ -31,7 +31,7 @@ void CartPoleContinuous::reset(double* obs) {
   observe(obs);
 }
 
-StepInfo CartPoleContinuous::step(const double* action, double* obs) {
+StepInfo CartPoleContinuous::step_into(const double* action, double* obs) {
   const double force = kForceMag * std::clamp(action[0], -1.0, 1.0);
   const double x = s_[0], x_dot = s_[1], theta = s_[2], theta_dot = s_[3];
   const double cos_t = std::cos(theta), sin_t = std::sin(theta);

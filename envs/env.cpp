@@ -33,7 +33,7 @@ std::vector<double> Env::reset(uint64_t s) {
 
 std::vector<double> Env::reset() {
   std::vector<double> obs(static_cast<size_t>(spec().obs_dim));
-  reset(obs.data());
+  reset_into(obs.data());
   return obs;
 }
 
@@ -44,7 +44,7 @@ StepResult Env::step(const std::vector<double>& action) {
   }
   StepResult r;
   r.obs.resize(static_cast<size_t>(spec().obs_dim));
-  const StepInfo info = step(action.data(), r.obs.data());
+  const StepInfo info = step_into(action.data(), r.obs.data());
   r.reward = info.reward;
   r.terminated = info.terminated;
   r.truncated = info.truncated;

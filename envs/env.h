@@ -1,8 +1,8 @@
 #pragma once
 // The environment interface shared by every task, real and simulated.
 //
-// An Env owns its full physical state and its own random stream. step() and
-// reset() write the observation into a caller-provided buffer, so a collection
+// An Env owns its full physical state and its own random stream. step_into() and
+// reset_into() write the observation into a caller-provided buffer, so a collection
 // loop can write straight into reused storage without allocating.
 
 #include <cstdint>
@@ -61,9 +61,9 @@ class Env {
   // Seeds the environment's random stream (reset distribution).
   virtual void seed(uint64_t seed) = 0;
   // Samples a start state and writes its observation (obs_dim values).
-  virtual void reset(double* obs) = 0;
+  virtual void reset_into(double* obs) = 0;
   // Applies one action (act_dim values, native units) and writes the new observation.
-  virtual StepInfo step(const double* action, double* obs) = 0;
+  virtual StepInfo step_into(const double* action, double* obs) = 0;
   // Writes the observation of the current state.
   virtual void observe(double* obs) const = 0;
   // Full physical state (state_dim values).
@@ -96,8 +96,8 @@ class EnvWrapper : public Env {
   explicit EnvWrapper(std::unique_ptr<Env> inner) : inner_(std::move(inner)) {}
   const EnvSpec& spec() const override { return inner_->spec(); }
   void seed(uint64_t s) override { inner_->seed(s); }
-  void reset(double* obs) override { inner_->reset(obs); }
-  StepInfo step(const double* action, double* obs) override { return inner_->step(action, obs); }
+  void reset_into(double* obs) override { inner_->reset_into(obs); }
+  StepInfo step_into(const double* action, double* obs) override { return inner_->step_into(action, obs); }
   void observe(double* obs) const override { inner_->observe(obs); }
   std::vector<double> state() const override { return inner_->state(); }
   void set_state(const std::vector<double>& s) override { inner_->set_state(s); }

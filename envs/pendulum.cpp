@@ -24,14 +24,14 @@ double Pendulum::angle_normalize(double x) {
   return y - two_pi * std::floor(y / two_pi) - M_PI;
 }
 
-void Pendulum::reset(double* obs) {
+void Pendulum::reset_into(double* obs) {
   theta_ = rng_.uniform(-M_PI, M_PI) * reset_noise_;
   theta_dot_ = rng_.uniform(-1.0, 1.0) * reset_noise_;
   steps_ = 0;
   observe(obs);
 }
 
-StepInfo Pendulum::step(const double* action, double* obs) {
+StepInfo Pendulum::step_into(const double* action, double* obs) {
   const double u = std::clamp(action[0], -kMaxTorque, kMaxTorque);
   const double th = angle_normalize(theta_);
   const double cost = th * th + 0.1 * theta_dot_ * theta_dot_ + 0.001 * u * u;

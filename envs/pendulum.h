@@ -21,8 +21,8 @@ class Pendulum : public Env {
 
   const EnvSpec& spec() const override { return spec_; }
   void seed(uint64_t s) override { rng_.seed_with(s); }
-  void reset(double* obs) override;
-  StepInfo step(const double* action, double* obs) override;
+  void reset_into(double* obs) override;
+  StepInfo step_into(const double* action, double* obs) override;
   void observe(double* obs) const override;
   std::vector<double> state() const override { return {theta_, theta_dot_}; }
   void set_state(const std::vector<double>& s) override;

@@ -13,13 +13,13 @@ TimeLimit::TimeLimit(std::unique_ptr<Env> inner, int max_steps)
   spec_.max_episode_steps = max_steps;
 }
 
-void TimeLimit::reset(double* obs) {
+void TimeLimit::reset_into(double* obs) {
   steps_ = 0;
-  inner_->reset(obs);
+  inner_->reset_into(obs);
 }
 
-StepInfo TimeLimit::step(const double* action, double* obs) {
-  StepInfo info = inner_->step(action, obs);
+StepInfo TimeLimit::step_into(const double* action, double* obs) {
+  StepInfo info = inner_->step_into(action, obs);
   ++steps_;
   if (steps_ >= max_steps_) info.truncated = true;
   return info;
@@ -38,9 +38,9 @@ RescaleAction::RescaleAction(std::unique_ptr<Env> inner) : EnvWrapper(std::move(
   spec_.act_high.assign(m, 1.0);
 }
 
-StepInfo RescaleAction::step(const double* action, double* obs) {
+StepInfo RescaleAction::step_into(const double* action, double* obs) {
   for (size_t i = 0; i < buf_.size(); ++i) buf_[i] = offset_[i] + scale_[i] * action[i];
-  return inner_->step(buf_.data(), obs);
+  return inner_->step_into(buf_.data(), obs);
 }
 
 torch::Tensor RescaleAction::to_native(const torch::Tensor& act) const {

@@ -12,8 +12,8 @@ class TimeLimit : public EnvWrapper {
  public:
   TimeLimit(std::unique_ptr<Env> inner, int max_steps);
   const EnvSpec& spec() const override { return spec_; }
-  void reset(double* obs) override;
-  StepInfo step(const double* action, double* obs) override;
+  void reset_into(double* obs) override;
+  StepInfo step_into(const double* action, double* obs) override;
   int elapsed_steps() const override { return steps_; }
   using Env::reset;
   using Env::step;
@@ -29,7 +29,7 @@ class RescaleAction : public EnvWrapper {
  public:
   explicit RescaleAction(std::unique_ptr<Env> inner);
   const EnvSpec& spec() const override { return spec_; }
-  StepInfo step(const double* action, double* obs) override;
+  StepInfo step_into(const double* action, double* obs) override;
   torch::Tensor reward(const torch::Tensor& obs, const torch::Tensor& act,
                        const torch::Tensor& next_obs) const override;
   using Env::reset;

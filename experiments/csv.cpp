@@ -41,6 +41,15 @@ std::vector<std::string> split(const std::string& line) {
   return fields;
 }
 
+// A header names every column: no field is empty or a number.
+bool is_header(const std::vector<std::string>& fields) {
+  for (const auto& f : fields) {
+    double v = 0;
+    if (trim(f).empty() || parse_double(f, v)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<double> parse_number_list(const std::string& text, const std::string& what) {
@@ -80,7 +89,7 @@ std::vector<std::vector<double>> read_numeric_csv(std::istream& in, size_t colum
       row.push_back(v);
     }
     if (!numeric) {
-      if (first_content) {  // a header line
+      if (first_content && is_header(fields)) {
         first_content = false;
         if (fields.size() != columns) {
           throw InputError(fmt::format("{}: line {}: header has {} columns, expected {}", source, line_no,

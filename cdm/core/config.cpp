@@ -74,10 +74,12 @@ class Loader : public Visitor {
     }
   }
   void field(const char* k, int& v, const char* doc, Range r) override {
-    r.lo = std::max(r.lo, static_cast<double>(std::numeric_limits<int>::min()));
-    r.hi = std::min(r.hi, static_cast<double>(std::numeric_limits<int>::max()));
     int64_t x = v;
     field(k, x, doc, r);
+    if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max()) {
+      throw ConfigError(fmt::format("{}: config key '{}': value {} does not fit a 32-bit integer", where_,
+                                    dotted(prefix_, k), x));
+    }
     v = static_cast<int>(x);
   }
   void field(const char* k, int64_t& v, const char*, Range r) override {

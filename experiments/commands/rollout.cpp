@@ -68,7 +68,7 @@ int run_rollout(const RolloutArgs& a, std::ostream& out) {
   out << header << '\n';
   std::vector<double> obs(static_cast<size_t>(spec.obs_dim));
   for (size_t t = 0; t < actions.size(); ++t) {
-    const auto info = env->step(actions[t].data(), obs.data());
+    const auto info = env->step_into(actions[t].data(), obs.data());
     const auto st = env->state();
     std::string row = fmt::format("{},{},{},{}", t, info.reward, info.terminated ? 1 : 0, info.truncated ? 1 : 0);
     for (double v : st) row += fmt::format(",{}", v);

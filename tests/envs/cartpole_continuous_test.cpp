@@ -76,7 +76,7 @@ TEST(CartPole, ResetWithinFiveHundredths) {
   env.seed(2);
   double obs[4];
   for (int i = 0; i < 2000; ++i) {
-    env.reset(obs);
+    env.reset_into(obs);
     for (double v : obs) {
       ASSERT_GE(v, -0.05);
       ASSERT_LT(v, 0.05);
@@ -98,7 +98,7 @@ TEST(CartPole, BatchedRewardAndTerminationAgreeWithStep) {
     env.set_state(s);
     const double a = rng.uniform(-1.5, 1.5);
     double o2[4];
-    const auto info = env.step(&a, o2);
+    const auto info = env.step_into(&a, o2);
     for (int j = 0; j < 4; ++j) {
       obs[i][j] = s[j];
       next[i][j] = o2[j];

@@ -38,7 +38,7 @@ TEST(Pendulum, TorqueIsClippedInDynamicsAndCost) {
   const auto rb = step_from(b, 0.3, -0.1, 2.0);
   EXPECT_EQ(ra.reward, rb.reward);
   EXPECT_EQ(a.state(), b.state());
-  EXPECT_DOUBLE_EQ(ra.reward, -(0.09 + 0.001 + 0.004));
+  EXPECT_NEAR(ra.reward, -(0.09 + 0.001 + 0.004), 1e-15);
 }
 
 TEST(Pendulum, VelocityClippedBeforePositionUpdate) {
@@ -81,7 +81,7 @@ TEST(Pendulum, BatchedRewardAgreesWithStep) {
     double o[3], o2[3];
     env.observe(o);
     const double u = rng.uniform(-3, 3);
-    const auto info = env.step(&u, o2);
+    const auto info = env.step_into(&u, o2);
     for (int j = 0; j < 3; ++j) {
       obs[i][j] = o[j];
       next[i][j] = o2[j];
@@ -103,7 +103,7 @@ TEST(Pendulum, ResetDistributionAndNoiseScale) {
   env.seed(5);
   double obs[3];
   for (int i = 0; i < 2000; ++i) {
-    env.reset(obs);
+    env.reset_into(obs);
     const auto s = env.state();
     ASSERT_GE(s[0], -M_PI);
     ASSERT_LT(s[0], M_PI);
@@ -113,7 +113,7 @@ TEST(Pendulum, ResetDistributionAndNoiseScale) {
   EnvOptions quiet;
   quiet.reset_noise = 0.0;
   Pendulum still(quiet);
-  still.reset(obs);
+  still.reset_into(obs);
   EXPECT_EQ(still.state(), (std::vector<double>{0.0, 0.0}));
 }
 

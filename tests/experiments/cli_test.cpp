@@ -51,7 +51,7 @@ TEST(Cli, RolloutStopsAfterTermination) {
                           "2.39,1,0,0"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "t,reward,terminated,truncated,s0,s1,s2,s3\n"
-                   "0,1,1,0,2.41,1.1951219512195122,0,-0.2926829268292683\n");
+                   "0,1,1,0,2.41,1.1951219512195121,0,-0.2926829268292683\n");  // 1 + 0.1951219512195122 rounds down
 }
 
 TEST(Cli, RolloutIsDeterministicAndHonoursResetNoise) {
