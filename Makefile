@@ -21,11 +21,10 @@ configure: setup
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-# The main job.
+# The main job: CDM on Pendulum with the default preset.
+RUN_DIR ?= runs/pendulum-cdm-s0
 run: build
-	$(CDM) envs
-	$(CDM) rollout --env pendulum --random 200 --seed 0 > $(BUILD)/rollout_pendulum.csv
-	@echo "random-action rollout of pendulum (seed 0): $(BUILD)/rollout_pendulum.csv ($$(($$(wc -l < $(BUILD)/rollout_pendulum.csv) - 1)) steps)"
+	$(CDM) train --env pendulum --algo cdm --seed 0 --out $(RUN_DIR) $(if $(wildcard $(RUN_DIR)/config.yaml),--resume,)
 
 # The fast suite: unit and smoke tests.
 test: build

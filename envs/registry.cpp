@@ -4,7 +4,10 @@
 
 #include "cdm/core/error.h"
 #include "envs/cartpole_continuous.h"
+#include "envs/half_cheetah.h"
 #include "envs/pendulum.h"
+#include "envs/reacher.h"
+#include "envs/walker2d.h"
 #include "envs/wrappers.h"
 
 namespace cdm::envs {
@@ -15,6 +18,12 @@ const std::vector<EnvEntry>& registry() {
        [](const EnvOptions& o) { return std::make_unique<Pendulum>(o); }},
       {"cartpole_continuous", "continuous CartPole (mbrl-lib): balance a pole on a cart, force 10a",
        [](const EnvOptions& o) { return std::make_unique<CartPoleContinuous>(o); }},
+      {"reacher", "Reacher-v4 (MuJoCo; env.version=5 for v5): move a two-link arm's fingertip to a target",
+       [](const EnvOptions& o) { return std::make_unique<Reacher>(o); }},
+      {"half_cheetah", "HalfCheetah-v4 (MuJoCo; v5 is identical): run forward with a planar cheetah",
+       [](const EnvOptions& o) { return std::make_unique<HalfCheetah>(o); }},
+      {"walker2d", "Walker2d-v4 (MuJoCo; env.version=5 for v5): walk forward with a planar biped without falling",
+       [](const EnvOptions& o) { return std::make_unique<Walker2d>(o); }},
   };
   return entries;
 }

@@ -1,4 +1,10 @@
-cdm_library(cdm_app DIR ${CMAKE_CURRENT_SOURCE_DIR} EXCLUDE "/main\\.cpp$"
+# The training presets in configs/ are embedded so `cdm train` finds them from any directory.
+file(GLOB cdm_presets CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/configs/*.yaml)
+list(SORT cdm_presets)
+set(cdm_presets_cpp ${PROJECT_BINARY_DIR}/generated/experiments/embedded_presets.cpp)
+cdm_embed_text_files(OUT ${cdm_presets_cpp} NAMESPACE cdm::experiments::detail ARRAY kPresets FILES ${cdm_presets})
+
+cdm_library(cdm_app DIR ${CMAKE_CURRENT_SOURCE_DIR} EXCLUDE "/main\\.cpp$" EXTRA ${cdm_presets_cpp}
   DEPS cdm_lib cdm_baselines CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(CDM_JEMALLOC_LIBRARY)
   target_compile_definitions(cdm_app PRIVATE CDM_HAVE_JEMALLOC=1)

@@ -26,6 +26,9 @@ int cdm_main(int argc, const char* const* argv, std::ostream& out, std::ostream&
   Action action;
   add_envs_command(app, action);
   add_rollout_command(app, action);
+  add_train_command(app, action);
+  add_eval_command(app, action);
+  add_config_command(app, action);
 
   try {
     app.parse(argc, argv);

@@ -1,5 +1,7 @@
 #include "cdm/core/device.h"
 
+#include <dlfcn.h>
+
 #include <torch/cuda.h>
 #include <ATen/Parallel.h>
 
@@ -46,6 +48,12 @@ torch::Device parse_device(const std::string& spec) {
 void set_threads(int threads) {
   if (threads < 1) throw ConfigError(fmt::format("threads = {}: must be >= 1", threads));
   at::set_num_threads(threads);
+  // Debian's LibTorch calls the system BLAS; OpenBLAS keeps its own thread pool, sized to the
+  // machine unless told otherwise, which oversubscribes the cores next to LibTorch's threads.
+  using SetBlasThreads = void (*)(int);
+  if (auto* set_blas = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
+    set_blas(threads);
+  }
 }
 
 }  // namespace cdm

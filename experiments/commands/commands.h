@@ -16,5 +16,8 @@ using Action = std::function<int(std::ostream& out)>;
 
 void add_envs_command(CLI::App& app, Action& action);
 void add_rollout_command(CLI::App& app, Action& action);
+void add_train_command(CLI::App& app, Action& action);
+void add_eval_command(CLI::App& app, Action& action);
+void add_config_command(CLI::App& app, Action& action);
 
 }  // namespace cdm::experiments

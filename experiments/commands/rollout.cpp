@@ -8,6 +8,7 @@
 
 #include "cdm/core/error.h"
 #include "cdm/core/random.h"
+#include "envs/mujoco_env.h"
 #include "envs/registry.h"
 #include "experiments/commands/commands.h"
 #include "experiments/csv.h"
@@ -57,8 +58,12 @@ int run_rollout(const RolloutArgs& a, std::ostream& out) {
   if (!a.init_state.empty()) {
     const auto s = parse_number_list(a.init_state, "--init-state");
     if (s.size() != static_cast<size_t>(spec.state_dim)) {
+      std::string layout = spec.state_dim == 2 ? "theta, theta_dot" : "the full state";
+      if (const auto* mj = envs::find_mujoco_env(*env)) {
+        layout = fmt::format("qpos ({} values) then qvel ({} values)", mj->model()->nq, mj->model()->nv);
+      }
       throw InputError(fmt::format("--init-state: {} values given, {} needs {} ({})", s.size(), spec.name,
-                                   spec.state_dim, spec.state_dim == 2 ? "theta, theta_dot" : "the full state"));
+                                   spec.state_dim, layout));
     }
     env->set_state(s);
   }

@@ -1,0 +1,75 @@
+// BM_SacUpdate/<n>/<m>: one SAC update (critic, actor, temperature, targets) with the paper's
+// networks (policy and twin Q 2 × 256), B = 256, one thread.
+// BM_ReplayInsert: one transition into a 1M-row replay buffer (obs 17, act 6).
+// BM_ReplaySample/<B>: one uniform minibatch from a filled buffer (obs 17, act 6).
+
+#include <benchmark/benchmark.h>
+
+#include <ATen/Parallel.h>
+#include <torch/torch.h>
+
+#include "cdm/agents/sac.h"
+#include "cdm/core/random.h"
+#include "cdm/data/replay_buffer.h"
+
+namespace {
+
+void BM_SacUpdate(benchmark::State& state) {
+  at::set_num_threads(1);
+  const int64_t n = state.range(0), m = state.range(1), b = 256;
+  cdm::seed_torch(0);
+  const cdm::agents::SacConfig cfg;
+  cdm::agents::SacLearner learner(n, m, {}, {}, cfg, torch::kCPU);
+  cdm::data::Batch batch;
+  batch.obs = torch::randn({b, n});
+  batch.act = torch::rand({b, m}) * 2 - 1;
+  batch.reward = torch::randn({b});
+  batch.next_obs = torch::randn({b, n});
+  batch.terminated = torch::zeros({b});
+  for (int i = 0; i < 20; ++i) learner.update(batch);
+  for (auto _ : state) {
+    const auto stats = learner.update(batch);
+    benchmark::DoNotOptimize(stats.q_loss.data_ptr());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["samples_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * b), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SacUpdate)->Args({17, 6})->Args({3, 1})->ArgNames({"n", "m"})->Unit(benchmark::kMillisecond);
+
+void BM_ReplayInsert(benchmark::State& state) {
+  const int64_t n = 17, m = 6;
+  cdm::data::ReplayBuffer buffer(n, m);
+  cdm::Rng rng(0);
+  std::vector<double> obs(n), act(m), next(n);
+  for (auto& x : obs) x = rng.normal();
+  for (auto& x : act) x = rng.uniform(-1, 1);
+  for (auto& x : next) x = rng.normal();
+  for (int i = 0; i < 1000; ++i) buffer.add(obs.data(), act.data(), 0.5, next.data(), false);
+  for (auto _ : state) {
+    buffer.add(obs.data(), act.data(), 0.5, next.data(), false);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ReplayInsert);
+
+void BM_ReplaySample(benchmark::State& state) {
+  const int64_t n = 17, m = 6, b = state.range(0);
+  cdm::data::ReplayBuffer buffer(n, m, 100000);
+  cdm::Rng rng(0);
+  std::vector<double> obs(n), act(m);
+  for (int i = 0; i < 100000; ++i) {
+    for (auto& x : obs) x = rng.normal();
+    for (auto& x : act) x = rng.uniform(-1, 1);
+    buffer.add(obs.data(), act.data(), rng.normal(), obs.data(), false);
+  }
+  for (auto _ : state) {
+    const auto batch = buffer.sample(b, rng);
+    benchmark::DoNotOptimize(batch.obs.data_ptr());
+  }
+  state.SetItemsProcessed(state.iterations() * b);
+}
+BENCHMARK(BM_ReplaySample)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+}  // namespace

@@ -1,0 +1,118 @@
+#pragma once
+// Soft actor-critic learner (Haarnoja et al. 2018, with learned temperature): tanh-Gaussian
+// policy, twin Q critic with Polyak-averaged targets, learned log α. Shared by CDM, MBPO and SAC.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "cdm/core/config.h"
+#include "cdm/data/batch.h"
+#include "cdm/models/gaussian_policy.h"
+#include "cdm/models/twin_q.h"
+
+namespace cdm::agents {
+
+// Hyper-parameters of the SAC learner (config section `sac`); defaults from the paper
+// (Section 7.1.3) and the common SAC settings (BASELINES.md).
+struct SacConfig : config::Section {
+  int hidden_width = 256;            // units per hidden layer of the policy and of each critic
+  int hidden_layers = 2;             // hidden layers of the policy and of each critic
+  double lr = 3e-4;                  // Adam learning rate of actor, critics and temperature
+  double gamma = 0.99;               // discount factor
+  double tau = 0.005;                // Polyak factor of the target critics per update
+  int batch_size = 256;              // transitions per update (read by the callers that sample)
+  double init_alpha = 1.0;           // initial entropy temperature α
+  bool learn_alpha = true;           // tune α towards the target entropy
+  bool target_entropy_auto = true;   // target entropy −dim(u); false uses target_entropy
+  double target_entropy = -1.0;      // target entropy (nats) when target_entropy_auto is false
+  double grad_clip = 0.0;            // max global gradient norm per network; 0 disables clipping
+  double log_std_min = -20.0;        // lower clamp of the policy's log standard deviation
+  double log_std_max = 2.0;          // upper clamp of the policy's log standard deviation
+
+  void visit(config::Visitor& v) override;
+  void validate() const override;
+};
+
+// Diagnostics of one update: detached 0-dim tensors on the learner's device, so that reading them
+// (`.item<double>()`) and synchronising is the caller's choice.
+struct SacStats {
+  torch::Tensor q_loss;       // MSE(Q1, y) + MSE(Q2, y) against the soft Bellman target y
+  torch::Tensor policy_loss;  // E[α·log π(a|s) − min_i Q_i(s, a)], without the extra loss
+  torch::Tensor alpha;        // α used in this update (before its own step)
+  torch::Tensor entropy;      // −E[log π(a|s)] of the actor step's actions
+  torch::Tensor extra_loss;   // value of the extra policy loss (0 when none was given)
+};
+
+// The extra term added to the actor loss, e.g. CDM's β_stab · contraction energy of the closed
+// loop. Called once per update with the policy and the batch's observations.
+using ExtraPolicyLoss = std::function<torch::Tensor(models::GaussianPolicy&, const torch::Tensor& obs)>;
+
+namespace detail {
+class FusedAdam;
+}
+
+class SacLearner {
+ public:
+  // Learner for obs_dim observations and act_dim actions in the box [act_low, act_high] (native
+  // units; empty vectors mean [−1, 1]), on `device`. Initial weights come from LibTorch's generator.
+  SacLearner(int64_t obs_dim, int64_t act_dim, const std::vector<double>& act_low,
+             const std::vector<double>& act_high, const SacConfig& config, torch::Device device);
+  ~SacLearner();
+  SacLearner(SacLearner&&) noexcept;
+  SacLearner& operator=(SacLearner&&) noexcept;
+
+  // One critic step (soft Bellman target from the target critics), one actor step (plus
+  // `extra_policy_loss`, whose gradient is added before the step), one temperature step (when
+  // learned) and one Polyak update of the target critics. The batch is [B]-shaped on the device.
+  // The gradients of the last step stay in each parameter's .grad until the next update.
+  SacStats update(const data::Batch& batch, const ExtraPolicyLoss& extra_policy_loss = {});
+
+  // Actions [B, m] (native units) for observations [B, n] on the device: a sample, or the mean
+  // action when `deterministic`. No gradient.
+  torch::Tensor act(const torch::Tensor& obs, bool deterministic);
+  // One observation (obs_dim values) → one action (act_dim values written to `action`).
+  void act(const double* obs, double* action, bool deterministic);
+  // One observation → one action, allocating the result.
+  std::vector<double> act(const std::vector<double>& obs, bool deterministic);
+
+  // Writes sizes, networks, target networks, optimiser states, log α and the update count.
+  void save(torch::serialize::OutputArchive& archive) const;
+  // Reads what save() wrote. Different sizes or a malformed archive throw cdm::Error before any
+  // state is changed.
+  void load(torch::serialize::InputArchive& archive);
+
+  models::GaussianPolicy& policy() { return policy_; }
+  models::TwinQ& critic() { return critic_; }
+  models::TwinQ& target_critic() { return target_critic_; }
+  // log α, a [1] tensor that requires grad.
+  const torch::Tensor& log_alpha() const { return log_alpha_; }
+  // Current α.
+  double alpha() const;
+  double target_entropy() const { return target_entropy_; }
+  const SacConfig& config() const { return config_; }
+  torch::Device device() const { return device_; }
+  int64_t obs_dim() const { return obs_dim_; }
+  int64_t act_dim() const { return act_dim_; }
+  // Updates done so far.
+  int64_t updates() const { return updates_; }
+
+ private:
+  void check_batch(const data::Batch& b) const;
+
+  int64_t obs_dim_, act_dim_;
+  SacConfig config_;
+  torch::Device device_;
+  double target_entropy_;
+  models::GaussianPolicy policy_{nullptr};
+  models::TwinQ critic_{nullptr}, target_critic_{nullptr};
+  torch::Tensor log_alpha_;
+  std::vector<torch::Tensor> policy_params_, critic_params_, target_params_;
+  std::unique_ptr<detail::FusedAdam> actor_opt_, critic_opt_, alpha_opt_;
+  int64_t updates_ = 0;
+};
+
+}  // namespace cdm::agents

@@ -1,0 +1,50 @@
+#pragma once
+// Virtual displacements ξ propagated one step through a learned model.
+//
+// For a state batch x [B, n] and displacements ξ [B, n]:
+//   finite_difference: δx' = f(x + ξ, u') − f(x, u)        (the paper's form)
+//   jvp:               δx' = ∂f/∂x·ξ + ∂f/∂u·(∂π/∂x·ξ)     (exact, by the double-backward trick)
+// with u' = π(x + ξ), u = π(x) (closed loop, default) or u' = u = the given action (open loop; the
+// ∂π/∂x term vanishes). f returns per-member predictions [K, B, n].
+
+#include <functional>
+#include <string>
+
+#include <torch/torch.h>
+
+#include "cdm/core/config.h"
+
+namespace cdm::contraction {
+
+// One-step dynamics: next states [K, B, n] of obs [B, n] and actions [B, m].
+using Dynamics = std::function<torch::Tensor(const torch::Tensor& obs, const torch::Tensor& act)>;
+// Deterministic controller: actions [B, m] of obs [B, n].
+using Controller = std::function<torch::Tensor(const torch::Tensor& obs)>;
+
+// DESIGN.md points 2-5.
+struct DisplacementConfig : config::Section {
+  double sigma = 0.01;               // standard deviation of ξ ~ N(0, σ²I)
+  std::string form = "jvp";          // finite_difference | jvp
+  std::string loop = "closed";       // closed: u = π(x); open: the action is held fixed
+  std::string reduce = "mean";       // combination of the members' next energies: mean | max
+  void visit(config::Visitor& v) override;
+};
+
+// The propagated displacements.
+struct Displacements {
+  torch::Tensor xi;          // [B, n]
+  torch::Tensor next_state;  // [K, B, n], f(x, u)
+  torch::Tensor delta_next;  // [K, B, n], δx'
+};
+
+// Draws ξ ~ N(0, σ²I) of the shape and type of x (LibTorch's generator).
+torch::Tensor sample_displacements(const torch::Tensor& x, double sigma);
+
+// Propagates ξ through f. `controller` is used for the closed loop and ignored for the open loop
+// (where `act` is used). With `differentiable`, δx' and f(x, u) keep their graph to the parameters
+// of f and of the controller; otherwise they are detached.
+Displacements propagate(const Dynamics& f, const Controller& controller, const torch::Tensor& x,
+                        const torch::Tensor& act, const torch::Tensor& xi, const DisplacementConfig& config,
+                        bool differentiable);
+
+}  // namespace cdm::contraction

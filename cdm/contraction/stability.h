@@ -1,0 +1,55 @@
+#pragma once
+// The policy's stability regulariser and its adaptive weight β_stab (paper Section 4.4).
+
+#include <torch/torch.h>
+
+#include "cdm/contraction/displacement.h"
+#include "cdm/contraction/energy.h"
+#include "cdm/contraction/losses.h"
+#include "cdm/core/config.h"
+
+namespace cdm::contraction {
+
+// β_stab^{k+1} = β_stab^k·decay if the evaluation return improved, ·increase otherwise, kept in [min, max].
+struct StabilityConfig : config::Section {
+  double beta_stab_init = 0.1;  // initial weight; 0 disables the stability term (ablation "no contraction")
+  double beta_stab_min = 0.05;  // lower bound of the adaptive weight
+  double beta_stab_max = 2.0;   // upper bound of the adaptive weight
+  double decay = 0.995;         // factor applied when the return improved
+  double increase = 1.02;       // factor applied otherwise
+  bool adaptive = true;         // false keeps beta_stab_init throughout
+  void visit(config::Visitor& v) override;
+  void validate() const override;
+};
+
+class AdaptiveStabilityWeight {
+ public:
+  explicit AdaptiveStabilityWeight(const StabilityConfig& config);
+  double value() const { return value_; }
+  // Adapts the weight to a new evaluation return (the first return only sets the reference).
+  void update(double eval_return);
+
+  // Checkpoint state.
+  struct State {
+    double value = 0.0;
+    double last_return = 0.0;
+    bool has_return = false;
+  };
+  State state() const { return {value_, last_return_, has_return_}; }
+  void set_state(const State& s);
+
+ private:
+  StabilityConfig config_;
+  double value_;
+  double last_return_ = 0.0;
+  bool has_return_ = false;
+};
+
+// The contraction hinge of the (closed-loop) displacements at states x, differentiable in the
+// controller's and the model's parameters; the metric enters as a fixed weight (its parameters
+// receive no gradient). With the open loop the controller does not enter at all.
+torch::Tensor policy_stability_term(models::ContractionMetric& metric, const Dynamics& f, const Controller& controller,
+                                    const torch::Tensor& x, const torch::Tensor& act, const DisplacementConfig& disp,
+                                    const ContractionLossConfig& loss, double beta);
+
+}  // namespace cdm::contraction

@@ -1,0 +1,65 @@
+#pragma once
+// ContractionMetric: M(x) = L(x)L(x)ᵀ + εI from a softplus-Cholesky factor.
+//
+// An MLP maps the (normalised) state to n(n+1)/2 numbers z, placed in a lower-triangular L with
+// diagonal softplus(z) + 0.01 and off-diagonal 0.1·tanh(z). With an upper bound m̄ > 0, L is scaled
+// per state by min(1, sqrt((m̄ − ε)/‖L‖²_F)); since λ_max(LLᵀ) ≤ ‖L‖²_F this guarantees
+// ε·I ⪯ M(x) ⪯ m̄·I.
+
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "cdm/core/config.h"
+
+namespace cdm::models {
+
+// Paper Section 4.2.1 / Appendix C.1: 2 × 128 ReLU, ε = 1e-3.
+struct ContractionMetricConfig : config::Section {
+  int hidden = 128;             // width of each hidden layer
+  int layers = 2;               // number of hidden layers
+  double epsilon = 1e-3;        // ε of M = LLᵀ + εI (the lower bound of the spectrum)
+  double diag_offset = 0.01;    // added to softplus on the diagonal of L
+  double offdiag_scale = 0.1;   // off-diagonal entries are offdiag_scale·tanh(z)
+  double max_eigenvalue = 0.0;  // upper bound m̄ of the spectrum (0 = unbounded)
+  bool fixed_identity = false;  // ablation: M(x) = I, nothing learned
+  void visit(config::Visitor& v) override;
+  void validate() const override;
+};
+
+// Spectrum summary per state.
+struct MetricSpectrum {
+  torch::Tensor lambda_min;  // [B]
+  torch::Tensor lambda_max;  // [B]
+  torch::Tensor condition;   // [B], λ_max / λ_min
+};
+
+class ContractionMetricImpl : public torch::nn::Module {
+ public:
+  ContractionMetricImpl(int64_t state_dim, const ContractionMetricConfig& config);
+
+  // M(x) for states [.., n] → [.., n, n].
+  torch::Tensor forward(const torch::Tensor& x);
+  // The factor L(x), [.., n, n] (identity for fixed_identity).
+  torch::Tensor factor(const torch::Tensor& x);
+  // Eigenvalue summary of M(x) (no gradient).
+  MetricSpectrum spectrum(const torch::Tensor& x);
+  // Sets the input normalisation x ↦ (x − mean)/std used before the network.
+  void set_input_normalization(const torch::Tensor& mean, const torch::Tensor& std);
+
+  int64_t state_dim() const { return n_; }
+  const ContractionMetricConfig& config() const { return config_; }
+  torch::Tensor in_mean, in_std;  // buffers [n]
+
+ private:
+  int64_t n_;
+  ContractionMetricConfig config_;
+  torch::nn::Sequential net_{nullptr};
+  torch::Tensor tril_flat_, diag_mask_;  // positions of the n(n+1)/2 entries in the flattened L
+};
+TORCH_MODULE(ContractionMetric);
+
+// ξᵀ M ξ for M [.., n, n] and ξ [.., n] → [..].
+torch::Tensor quadratic_form(const torch::Tensor& M, const torch::Tensor& xi);
+
+}  // namespace cdm::models

@@ -1,0 +1,141 @@
+#include "cdm/models/dynamics_ensemble.h"
+
+#include <string>
+
+#include "cdm/core/error.h"
+
+namespace cdm::models {
+namespace {
+constexpr double kBnEps = 1e-5;
+constexpr double kBnMomentum = 0.1;
+constexpr double kMinStd = 1e-6;
+}  // namespace
+
+void DynamicsEnsembleConfig::visit(config::Visitor& v) {
+  v.field("members", members, "ensemble size K", config::closed(1, 64));
+  v.field("hidden", hidden, "width of each hidden layer", config::closed(1, 8192));
+  v.field("layers", layers, "number of hidden layers", config::closed(1, 16));
+  v.field("batch_norm", batch_norm, "batch normalisation after each hidden layer, per member");
+  v.field("dropout", dropout, "dropout probability after each hidden layer", config::closed_open(0, 1));
+  v.field("learn_weights", learn_weights, "learn the members' combination weights softmax(w); false = uniform");
+  v.field("sampling", sampling, "next state in model rollouts: a random member per row, or the weighted mean",
+          {"random_member", "weighted_mean"});
+}
+
+DynamicsEnsembleImpl::DynamicsEnsembleImpl(int64_t obs_dim, int64_t act_dim, const DynamicsEnsembleConfig& c)
+    : obs_dim_(obs_dim), act_dim_(act_dim), config_(c) {
+  if (obs_dim <= 0 || act_dim <= 0) throw Error("DynamicsEnsemble: obs_dim and act_dim must be positive");
+  const int64_t K = c.members, W = c.hidden;
+  int64_t width = obs_dim + act_dim;
+  for (int i = 0; i < c.layers; ++i) {
+    const std::string s = std::to_string(i);
+    hidden_.push_back(register_module("hidden" + s, nn::EnsembleLinear(K, width, W)));
+    if (c.batch_norm) {
+      bn_gamma_.push_back(register_parameter("bn" + s + "_gamma", torch::ones({K, 1, W})));
+      bn_beta_.push_back(register_parameter("bn" + s + "_beta", torch::zeros({K, 1, W})));
+      bn_mean_.push_back(register_buffer("bn" + s + "_running_mean", torch::zeros({K, 1, W})));
+      bn_var_.push_back(register_buffer("bn" + s + "_running_var", torch::ones({K, 1, W})));
+    }
+    width = W;
+  }
+  out_ = register_module("out", nn::EnsembleLinear(K, width, obs_dim));
+  logits_ = register_parameter("weight_logits", torch::zeros({K}), c.learn_weights);
+  in_mean = register_buffer("in_mean", torch::zeros({obs_dim + act_dim}));
+  in_std = register_buffer("in_std", torch::ones({obs_dim + act_dim}));
+  out_mean = register_buffer("out_mean", torch::zeros({obs_dim}));
+  out_std = register_buffer("out_std", torch::ones({obs_dim}));
+}
+
+// Batch normalisation over the batch dimension of each member, written as plain tensor
+// operations so that forward-mode and double-backward differentiation pass through it.
+torch::Tensor DynamicsEnsembleImpl::batch_norm(size_t i, const torch::Tensor& h) {
+  if (is_training()) {
+    const auto var_mean = torch::var_mean(h, {1}, /*unbiased=*/false, /*keepdim=*/true);
+    const auto& var = std::get<0>(var_mean);
+    const auto& mean = std::get<1>(var_mean);
+    {
+      torch::NoGradGuard no_grad;
+      const double n = static_cast<double>(h.size(1));
+      bn_mean_[i].lerp_(mean.detach(), kBnMomentum);
+      bn_var_[i].lerp_(var.detach() * (n / std::max(n - 1.0, 1.0)), kBnMomentum);
+    }
+    const auto scale = bn_gamma_[i] * torch::rsqrt(var + kBnEps);
+    return torch::addcmul(bn_beta_[i], h - mean, scale);
+  }
+  const auto scale = bn_gamma_[i] * torch::rsqrt(bn_var_[i] + kBnEps);
+  return torch::addcmul(bn_beta_[i] - bn_mean_[i] * scale, h, scale);
+}
+
+torch::Tensor DynamicsEnsembleImpl::forward_normalized(const torch::Tensor& input) {
+  auto h = input;
+  const bool drop = is_training() && config_.dropout > 0.0;
+  for (size_t i = 0; i < hidden_.size(); ++i) {
+    h = hidden_[i]->forward(h);
+    if (config_.batch_norm) h = batch_norm(i, h);
+    h = torch::relu(h);
+    if (drop) h = torch::dropout(h, config_.dropout, /*train=*/true);
+  }
+  return out_->forward(h);
+}
+
+torch::Tensor DynamicsEnsembleImpl::normalize_input(const torch::Tensor& obs, const torch::Tensor& act) const {
+  return (torch::cat({obs, act}, -1) - in_mean) / in_std;
+}
+
+torch::Tensor DynamicsEnsembleImpl::normalize_target(const torch::Tensor& obs, const torch::Tensor& next_obs) const {
+  return (next_obs - obs - out_mean) / out_std;
+}
+
+torch::Tensor DynamicsEnsembleImpl::predict_members(const torch::Tensor& obs, const torch::Tensor& act) {
+  const int64_t K = config_.members;
+  auto in = normalize_input(obs, act);
+  if (in.dim() == 2) in = in.unsqueeze(0).expand({K, -1, -1});
+  const auto delta = torch::addcmul(out_mean, forward_normalized(in), out_std);
+  return (obs.dim() == 2 ? obs.unsqueeze(0) : obs) + delta;
+}
+
+torch::Tensor DynamicsEnsembleImpl::weights() const {
+  return torch::softmax(logits_, 0);
+}
+
+torch::Tensor DynamicsEnsembleImpl::predict_mean(const torch::Tensor& obs, const torch::Tensor& act) {
+  const auto members = predict_members(obs, act);
+  return (members * weights().view({-1, 1, 1})).sum(0);
+}
+
+torch::Tensor DynamicsEnsembleImpl::sample_next(const torch::Tensor& obs, const torch::Tensor& act) {
+  if (config_.sampling == "weighted_mean") return predict_mean(obs, act);
+  const auto members = predict_members(obs, act);  // [K, B, n]
+  const int64_t B = members.size(1);
+  const auto pick = torch::randint(config_.members, {B}, torch::TensorOptions().dtype(torch::kLong).device(obs.device()));
+  const auto rows = torch::arange(B, pick.options());
+  return members.index({pick, rows});
+}
+
+torch::Tensor DynamicsEnsembleImpl::variance(const torch::Tensor& obs, const torch::Tensor& act) {
+  return predict_members(obs, act).var(0, /*unbiased=*/false).mean(-1);
+}
+
+void DynamicsEnsembleImpl::fit_normalizers(const torch::Tensor& obs, const torch::Tensor& act,
+                                           const torch::Tensor& next_obs) {
+  if (obs.size(0) < 2) throw Error("DynamicsEnsemble: at least two transitions are needed to fit the normalisers");
+  torch::NoGradGuard no_grad;
+  const auto in = torch::cat({obs, act}, -1).to(in_mean.options());
+  const auto d = (next_obs - obs).to(out_mean.options());
+  in_mean.copy_(in.mean(0));
+  in_std.copy_(in.std(0, /*unbiased=*/false).clamp_min(kMinStd));
+  out_mean.copy_(d.mean(0));
+  out_std.copy_(d.std(0, /*unbiased=*/false).clamp_min(kMinStd));
+}
+
+std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::loss(const torch::Tensor& obs, const torch::Tensor& act,
+                                                                   const torch::Tensor& next_obs) {
+  const auto pred = forward_normalized(normalize_input(obs, act));
+  const auto target = normalize_target(obs, next_obs);
+  const auto member_mse = (pred - target).square().mean({1, 2});  // [K]
+  auto total = member_mse.mean();
+  if (config_.learn_weights) total = total + (weights() * member_mse.detach()).sum();
+  return {total, member_mse.mean().detach()};
+}
+
+}  // namespace cdm::models

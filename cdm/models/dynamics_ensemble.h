@@ -1,0 +1,80 @@
+#pragma once
+// DynamicsEnsemble: K MLPs (x, u) → normalised Δx, evaluated as one batched module.
+//
+// Each member: (n + m) → [Linear → BatchNorm (per member) → ReLU → Dropout] × L → n.
+// Inputs are normalised with the buffer's statistics of (x, u), targets are the
+// normalised state changes (x' − x − μ_Δ)/σ_Δ. Learned weights w = softmax(w̃)
+// combine the members' predictions.
+
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "cdm/core/config.h"
+#include "cdm/nn/ensemble_linear.h"
+
+namespace cdm::models {
+
+// Paper Section 7.1.3 / Appendix C: K = 5, 3 × 256 ReLU, batch norm, dropout 0.1.
+struct DynamicsEnsembleConfig : config::Section {
+  int members = 5;                  // ensemble size K
+  int hidden = 256;                 // width of each hidden layer
+  int layers = 3;                   // number of hidden layers
+  bool batch_norm = true;           // batch normalisation after each hidden layer (per member)
+  double dropout = 0.1;             // dropout probability after each hidden layer
+  bool learn_weights = true;        // learn the combination weights softmax(w̃); false = uniform
+  std::string sampling = "random_member";  // rollout next state: random_member | weighted_mean
+  void visit(config::Visitor& v) override;
+};
+
+class DynamicsEnsembleImpl : public torch::nn::Module {
+ public:
+  DynamicsEnsembleImpl(int64_t obs_dim, int64_t act_dim, const DynamicsEnsembleConfig& config);
+
+  // Normalised inputs [K, B, n + m] → normalised state changes [K, B, n].
+  torch::Tensor forward_normalized(const torch::Tensor& input);
+  // Per-member next states [K, B, n] from raw obs and actions ([B, ·] shared by the members, or [K, B, ·]).
+  torch::Tensor predict_members(const torch::Tensor& obs, const torch::Tensor& act);
+  // Weighted mean of the members' next states, [B, n].
+  torch::Tensor predict_mean(const torch::Tensor& obs, const torch::Tensor& act);
+  // Next states for model rollouts, [B, n]: a uniformly random member per row (drawn from LibTorch's
+  // generator) or the weighted mean, as the config says.
+  torch::Tensor sample_next(const torch::Tensor& obs, const torch::Tensor& act);
+  // Per-row uncertainty: variance of the members' next states, averaged over the state dims, [B].
+  torch::Tensor variance(const torch::Tensor& obs, const torch::Tensor& act);
+  // Combination weights softmax(w̃), [K].
+  torch::Tensor weights() const;
+
+  // Fits the input and target normalisers to transitions (obs [N, n], act [N, m], next_obs [N, n]).
+  void fit_normalizers(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& next_obs);
+  // Normalised input [.., n + m] and normalised target [.., n] of raw transitions.
+  torch::Tensor normalize_input(const torch::Tensor& obs, const torch::Tensor& act) const;
+  torch::Tensor normalize_target(const torch::Tensor& obs, const torch::Tensor& next_obs) const;
+  // Training loss of per-member batches [K, B, ·]: mean over members of the normalised MSE (members'
+  // gradients), plus Σ_k w_k·MSE_k with the MSEs held fixed (the weights' gradient). Returns
+  // {loss to minimise, mean member MSE (detached)}.
+  std::pair<torch::Tensor, torch::Tensor> loss(const torch::Tensor& obs, const torch::Tensor& act,
+                                               const torch::Tensor& next_obs);
+
+  int64_t obs_dim() const { return obs_dim_; }
+  int64_t act_dim() const { return act_dim_; }
+  int64_t members() const { return config_.members; }
+  const DynamicsEnsembleConfig& config() const { return config_; }
+
+  // Normaliser statistics (buffers, saved with the module).
+  torch::Tensor in_mean, in_std, out_mean, out_std;
+
+ private:
+  torch::Tensor batch_norm(size_t layer, const torch::Tensor& h);
+
+  int64_t obs_dim_, act_dim_;
+  DynamicsEnsembleConfig config_;
+  std::vector<nn::EnsembleLinear> hidden_;
+  nn::EnsembleLinear out_{nullptr};
+  std::vector<torch::Tensor> bn_gamma_, bn_beta_, bn_mean_, bn_var_;
+  torch::Tensor logits_;
+};
+TORCH_MODULE(DynamicsEnsemble);
+
+}  // namespace cdm::models

@@ -1,0 +1,36 @@
+#pragma once
+// Gradient steps of a DynamicsEnsemble on per-member (bootstrap) minibatches.
+
+#include <torch/torch.h>
+
+#include "cdm/core/config.h"
+#include "cdm/models/dynamics_ensemble.h"
+
+namespace cdm::models {
+
+// Optimiser settings of the model (Appendix C.2: Adam, lr 1e-3, gradient-norm clip 1.0).
+struct OptimizerConfig : config::Section {
+  double lr = 1e-3;            // Adam learning rate
+  double weight_decay = 0.0;   // L2 weight decay (Adam)
+  double grad_clip = 1.0;      // gradient-norm clip; 0 = off
+  void visit(config::Visitor& v) override;
+};
+
+class EnsembleTrainer {
+ public:
+  EnsembleTrainer(DynamicsEnsemble model, const OptimizerConfig& config);
+  // One Adam step on batches [K, B, ·] (member k trains on row k); returns the mean member MSE.
+  double step(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& next_obs);
+  torch::optim::Adam& optimizer() { return optimizer_; }
+
+ private:
+  DynamicsEnsemble model_;
+  OptimizerConfig config_;
+  torch::optim::Adam optimizer_;
+};
+
+// Clips the total gradient norm of `params` to `max_norm` (no-op for max_norm ≤ 0); returns the norm
+// before clipping.
+double clip_grad_norm(const std::vector<torch::Tensor>& params, double max_norm);
+
+}  // namespace cdm::models

@@ -1,0 +1,55 @@
+#pragma once
+// Tanh-squashed Gaussian policy: MLP → (mean, log-std) → u ~ N(mean, std²) → a = c + s·tanh(u),
+// with c, s the centre and half-width of the action box.
+
+#include <vector>
+
+#include <torch/torch.h>
+
+namespace cdm::models {
+
+// Architecture and action box of a policy (paper Section 7.1.3: 2 × 256 ReLU).
+struct GaussianPolicyOptions {
+  int64_t obs_dim = 0;                    // observation width
+  int64_t act_dim = 0;                    // action width
+  std::vector<int64_t> hidden{256, 256};  // hidden widths
+  double log_std_min = -20.0;             // lower clamp of the log standard deviation
+  double log_std_max = 2.0;               // upper clamp of the log standard deviation
+  std::vector<double> act_low;            // action lower bounds (native units); empty = −1
+  std::vector<double> act_high;           // action upper bounds (native units); empty = +1
+};
+
+// A reparameterised sample: actions in native units with their log-density.
+struct PolicySample {
+  torch::Tensor action;       // [B, m], c + s·tanh(u)
+  torch::Tensor log_prob;     // [B], log-density of `action` (tanh and scale corrections included)
+  torch::Tensor mean_action;  // [B, m], c + s·tanh(mean), the deterministic action
+};
+
+class GaussianPolicyImpl : public torch::nn::Module {
+ public:
+  explicit GaussianPolicyImpl(const GaussianPolicyOptions& options);
+
+  // Mean and clamped log-std of the pre-squash Gaussian, each [B, m].
+  std::pair<torch::Tensor, torch::Tensor> distribution(const torch::Tensor& obs);
+  // Draws a = c + s·tanh(mean + std·ε), ε ~ N(0, I) from LibTorch's generator; differentiable in the parameters.
+  PolicySample sample(const torch::Tensor& obs);
+  // The deterministic (mean) action c + s·tanh(mean).
+  torch::Tensor mean_action(const torch::Tensor& obs);
+
+  // log-density of a = c + s·tanh(u) for u = mean + std·ε:
+  // Σ_j [log N(ε_j) − log std_j − log s_j − log(1 − tanh²(u_j))], the last term in the stable form
+  // 2(log 2 − u − softplus(−2u)).
+  static torch::Tensor squashed_log_prob(const torch::Tensor& eps, const torch::Tensor& log_std,
+                                         const torch::Tensor& u, const torch::Tensor& scale);
+
+  const GaussianPolicyOptions& options() const { return options_; }
+  torch::Tensor scale, center;  // buffers [m]
+
+ private:
+  GaussianPolicyOptions options_;
+  torch::nn::Sequential net_{nullptr};
+};
+TORCH_MODULE(GaussianPolicy);
+
+}  // namespace cdm::models

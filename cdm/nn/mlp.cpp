@@ -1,0 +1,52 @@
+#include "cdm/nn/mlp.h"
+
+#include "cdm/core/error.h"
+#include "cdm/nn/init.h"
+
+namespace cdm::nn {
+
+torch::nn::Sequential make_mlp(const MlpShape& shape) {
+  if (shape.in <= 0 || shape.out <= 0) throw Error("make_mlp: input and output widths must be positive");
+  torch::nn::Sequential seq;
+  int64_t width = shape.in;
+  auto add_linear = [&](int64_t out) {
+    torch::nn::Linear lin(torch::nn::LinearOptions(width, out));
+    xavier_uniform_(lin->weight, width, out);
+    torch::NoGradGuard no_grad;
+    lin->bias.zero_();
+    seq->push_back(lin);
+    width = out;
+  };
+  for (const int64_t h : shape.hidden) {
+    if (h <= 0) throw Error("make_mlp: hidden widths must be positive");
+    add_linear(h);
+    seq->push_back(torch::nn::ReLU());
+  }
+  add_linear(shape.out);
+  return seq;
+}
+
+void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to) {
+  torch::NoGradGuard no_grad;
+  const auto src = from.parameters(), dst = to.parameters();
+  if (src.size() != dst.size()) throw Error("copy_parameters: modules differ in their parameters");
+  for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+  const auto sb = from.buffers(), db = to.buffers();
+  if (sb.size() != db.size()) throw Error("copy_parameters: modules differ in their buffers");
+  for (size_t i = 0; i < sb.size(); ++i) db[i].copy_(sb[i]);
+}
+
+void polyak_update(const torch::nn::Module& source, torch::nn::Module& target, double tau) {
+  torch::NoGradGuard no_grad;
+  const auto src = source.parameters(), dst = target.parameters();
+  if (src.size() != dst.size()) throw Error("polyak_update: modules differ in their parameters");
+  for (size_t i = 0; i < src.size(); ++i) dst[i].lerp_(src[i], tau);
+}
+
+int64_t parameter_count(const torch::nn::Module& m) {
+  int64_t n = 0;
+  for (const auto& p : m.parameters()) n += p.numel();
+  return n;
+}
+
+}  // namespace cdm::nn

@@ -1,0 +1,47 @@
+// `cdm eval`: evaluate the latest checkpoint of a run directory.
+
+#include <ostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "cdm/agents/agent.h"
+#include "cdm/core/device.h"
+#include "experiments/commands/commands.h"
+#include "experiments/run.h"
+
+namespace cdm::experiments {
+namespace {
+
+struct EvalArgs {
+  std::string run;
+  int episodes = 10;
+  uint64_t seed = 12345;
+  std::string device;
+};
+
+int run_eval(const EvalArgs& a, std::ostream& out) {
+  auto cfg = load_run_config(a.run);
+  if (!a.device.empty()) cfg.device = a.device;
+  set_threads(cfg.threads);
+  agents::Agent agent(cfg, parse_device(cfg.device));
+  agent.load(checkpoint_path(a.run));
+  const auto r = agent.evaluate(a.episodes, a.seed);
+  out << fmt::format("{} {} iteration {} ({} env steps): return {:.2f} ± {:.2f} over {} episodes\n", cfg.algo,
+                     cfg.env.name, agent.iteration(), agent.env_steps(), r.mean, r.std, a.episodes);
+  return 0;
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app, Action& action) {
+  auto args = std::make_shared<EvalArgs>();
+  auto* cmd = app.add_subcommand("eval", "Evaluate the deterministic policy of a run's latest checkpoint");
+  cmd->add_option("--run", args->run, "Run directory")->required();
+  cmd->add_option("--episodes", args->episodes, "Episodes")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--seed", args->seed, "Seed of the evaluation environment");
+  cmd->add_option("--device", args->device, "auto | cpu | cuda[:N]");
+  cmd->callback([args, &action] { action = [args](std::ostream& out) { return run_eval(*args, out); }; });
+}
+
+}  // namespace cdm::experiments

@@ -1,0 +1,38 @@
+# The paper's protocol (Appendix C.2): 5,000 random warm-up steps, 10 episodes per iteration,
+# 50 ensemble / 25 metric / 50 policy updates per iteration, batch 256, learning rate 1e-3,
+# gradient-norm clip 1.0, buffer 1M, alpha = 0.95, beta_stab0 = 0.1, sigma = 0.01,
+# lambda_sym = 0.01, lambda_eig = 0.001. iteration_steps is 10 episodes of the 200-step tasks;
+# the 1000-step MuJoCo tasks have their own file.
+schedule:
+  warmup_steps: 5000
+  iteration_steps: 2000
+  updates_per_step: 0
+  model_updates: 50
+  metric_updates: 25
+  policy_updates: 50
+  batch_size: 256
+  rollout_batch: 256
+  rollout_horizon: 5
+  model_retain_iterations: 10
+  real_ratio: 0.5
+  eval_every: 1
+  eval_episodes: 10
+  replay_capacity: 1000000
+sac:
+  lr: 0.001
+  batch_size: 256
+  grad_clip: 1.0
+model_optim:
+  lr: 0.001
+  grad_clip: 1.0
+metric_optim:
+  lr: 0.001
+  grad_clip: 1.0
+contraction:
+  alpha: 0.95
+  lambda_sym: 0.01
+  lambda_eig: 0.001
+displacement:
+  sigma: 0.01
+stability:
+  beta_stab_init: 0.1

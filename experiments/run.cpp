@@ -1,0 +1,207 @@
+#include "experiments/run.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "cdm/core/device.h"
+#include "cdm/core/error.h"
+#include "cdm/core/logging.h"
+#include "cdm/core/progress.h"
+#include "cdm/core/random.h"
+#include "cdm/core/version.h"
+#include "experiments/version_info.h"
+
+namespace fs = std::filesystem;
+
+namespace cdm::experiments {
+
+const char* const kMetricsHeader =
+    "iteration,env_steps,wall_s,eval_return,eval_return_std,train_return,dynamics_loss,metric_loss,"
+    "contraction_rate,energy_ratio,policy_loss,q_loss,entropy_alpha,beta_stab,metric_condition";
+
+namespace {
+
+constexpr uint64_t kStreamEval = 1'000'000;
+
+std::string num(double x) { return std::isfinite(x) ? fmt::format("{:.6g}", x) : std::string(""); }
+
+// Keeps the header and the rows of iterations ≤ `iteration`; returns the wall time of the last kept row.
+double truncate_metrics(const std::string& path, int64_t iteration) {
+  std::ifstream in(path);
+  if (!in) return 0.0;
+  std::vector<std::string> keep;
+  std::string line;
+  double wall = 0.0;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header) {
+      if (line != kMetricsHeader) throw InputError(fmt::format("'{}' is not a CDM metrics file (header differs)", path));
+      keep.push_back(line);
+      header = false;
+      continue;
+    }
+    if (line.empty()) continue;
+    std::stringstream ss(line);
+    std::string it, steps, w;
+    std::getline(ss, it, ',');
+    std::getline(ss, steps, ',');
+    std::getline(ss, w, ',');
+    try {
+      if (std::stoll(it) > iteration) continue;
+      wall = std::stod(w);
+    } catch (const std::exception&) {
+      throw InputError(fmt::format("'{}': malformed row '{}'", path, line));
+    }
+    keep.push_back(line);
+  }
+  in.close();
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    for (const auto& l : keep) out << l << '\n';
+  }
+  fs::rename(tmp, path);
+  return wall;
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw Error(fmt::format("cannot write '{}'", tmp));
+    out << text;
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+std::string checkpoint_path(const std::string& dir) { return (fs::path(dir) / "checkpoints" / "latest.pt").string(); }
+
+agents::TrainConfig load_run_config(const std::string& dir) {
+  const auto path = (fs::path(dir) / "config.yaml").string();
+  if (!fs::exists(path)) throw InputError(fmt::format("'{}' is not a run directory: {} is missing", dir, path));
+  agents::TrainConfig c;
+  config::load_file(c, path);
+  config::validate_all(c);
+  return c;
+}
+
+RunSummary train_run(agents::TrainConfig config, const RunOptions& o) {
+  if (o.out_dir.empty()) throw ConfigError("no run directory given");
+  const fs::path dir(o.out_dir);
+  const std::string metrics_path = (dir / "metrics.csv").string();
+  const std::string ckpt = checkpoint_path(o.out_dir);
+  if (o.resume) {
+    const int64_t steps = config.steps;
+    config = load_run_config(o.out_dir);
+    if (steps > 0) config.steps = steps;
+    if (!fs::exists(ckpt)) throw InputError(fmt::format("cannot resume: no checkpoint at '{}'", ckpt));
+  } else if (fs::exists(dir / "config.yaml") || fs::exists(ckpt)) {
+    throw InputError(fmt::format("run directory '{}' already holds a run; use --resume or another --out", o.out_dir));
+  }
+  config::validate_all(config);
+  fs::create_directories(dir / "checkpoints");
+  add_log_file((dir / "log.txt").string());
+  write_text_atomic((dir / "config.yaml").string(), config::to_yaml(config));
+
+  const torch::Device device = parse_device(config.device);
+  set_threads(config.threads);
+  agents::Agent agent(config, device);
+  double wall_offset = 0.0;
+  if (o.resume) {
+    agent.load(ckpt);
+    wall_offset = truncate_metrics(metrics_path, agent.iteration());
+    spdlog::info("resumed {} at iteration {}, {} env steps", o.out_dir, agent.iteration(), agent.env_steps());
+  }
+  const bool new_metrics = !fs::exists(metrics_path);
+  std::ofstream metrics(metrics_path, std::ios::app);
+  if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
+  if (new_metrics) metrics << kMetricsHeader << '\n' << std::flush;
+
+  spdlog::info("training {} on {} for {} env steps (seed {}, device {}, {} thread(s)) into {}", config.algo,
+               config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
+  Progress progress(config.steps, fmt::format("{} {}", config.algo, config.env.name), stderr,
+                    o.progress ? 10.0 : 1e9);
+  RunSummary summary;
+  summary.best_return = -std::numeric_limits<double>::infinity();
+  // Best return so far, from the kept rows.
+  {
+    std::ifstream in(metrics_path);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string f;
+      for (int i = 0; i < 4 && std::getline(ss, f, ','); ++i) {
+      }
+      if (!f.empty()) summary.best_return = std::max(summary.best_return, std::stod(f));
+    }
+  }
+  int evaluations = 0;
+  bool evaluated_last = false;
+  std::string status;
+  while (agent.env_steps() < config.steps) {
+    const auto s = agent.iterate();
+    evaluated_last = false;
+    const bool last = agent.env_steps() >= config.steps;
+    if (s.iteration % config.schedule.eval_every == 0 || last) {
+      const auto ev = agent.evaluate(config.schedule.eval_episodes,
+                                     derive_seed(static_cast<uint64_t>(config.seed), kStreamEval + s.iteration));
+      agent.adapt_stability(ev.mean);
+      const double wall = wall_offset + progress.elapsed();
+      metrics << s.iteration << ',' << s.env_steps << ',' << fmt::format("{:.3f}", wall) << ',' << num(ev.mean) << ','
+              << num(ev.std) << ',' << num(s.train_return) << ',' << num(s.dynamics_loss) << ','
+              << num(s.metric_loss) << ',' << num(s.contraction_rate) << ',' << num(s.energy_ratio) << ','
+              << num(s.policy_loss) << ',' << num(s.q_loss) << ',' << num(s.entropy_alpha) << ','
+              << num(s.beta_stab) << ',' << num(s.metric_condition) << '\n'
+              << std::flush;
+      summary.final_return = ev.mean;
+      summary.final_return_std = ev.std;
+      summary.best_return = std::max(summary.best_return, ev.mean);
+      ++evaluations;
+      evaluated_last = true;
+      status = fmt::format("eval {:.1f} ± {:.1f}, beta_stab {:.3f}", ev.mean, ev.std, agent.beta_stab());
+      spdlog::debug("iteration {}: {} env steps, {}", s.iteration, s.env_steps, status);
+      if (evaluations % config.schedule.checkpoint_every == 0 || last) agent.save(ckpt);
+    }
+    progress.update(agent.env_steps(), status);
+  }
+  if (!evaluated_last && agent.iteration() > 0) {
+    // Resumed past the end: report the stored final evaluation.
+    const auto ev = agent.evaluate(config.schedule.eval_episodes,
+                                   derive_seed(static_cast<uint64_t>(config.seed), kStreamEval + agent.iteration()));
+    summary.final_return = ev.mean;
+    summary.final_return_std = ev.std;
+    summary.best_return = std::max(summary.best_return, ev.mean);
+  }
+  progress.finish(status);
+  summary.env_steps = agent.env_steps();
+  summary.iterations = agent.iteration();
+  summary.wall_s = wall_offset + progress.elapsed();
+
+  nlohmann::json j;
+  j["env"] = config.env.name;
+  j["algo"] = config.algo;
+  j["seed"] = config.seed;
+  j["final_eval_return"] = summary.final_return;
+  j["final_eval_return_std"] = summary.final_return_std;
+  j["best_eval_return"] = summary.best_return;
+  j["env_steps"] = summary.env_steps;
+  j["iterations"] = summary.iterations;
+  j["wall_s"] = summary.wall_s;
+  j["device"] = device.str();
+  j["threads"] = config.threads;
+  j["versions"] = {{"cdm", CDM_VERSION}, {"libtorch", torch_version()}, {"full", version_string()}};
+  write_text_atomic((dir / "summary.json").string(), j.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace cdm::experiments

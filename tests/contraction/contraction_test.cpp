@@ -1,0 +1,244 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "cdm/contraction/displacement.h"
+#include "cdm/contraction/energy.h"
+#include "cdm/contraction/losses.h"
+#include "cdm/contraction/metric_learner.h"
+#include "cdm/contraction/stability.h"
+#include "cdm/core/random.h"
+#include "cdm/models/dynamics_ensemble.h"
+#include "cdm/models/gaussian_policy.h"
+#include "tests/support/gradcheck.h"
+
+using namespace cdm;
+using namespace cdm::contraction;
+
+namespace {
+
+// x' = A x + B u as a one-member "ensemble".
+Dynamics linear_system(const torch::Tensor& A, const torch::Tensor& B) {
+  return [A, B](const torch::Tensor& x, const torch::Tensor& u) {
+    return (torch::matmul(x, A.t()) + torch::matmul(u, B.t())).unsqueeze(0);
+  };
+}
+
+DisplacementConfig disp(const std::string& form, const std::string& loop, double sigma = 0.01) {
+  DisplacementConfig c;
+  c.form = form;
+  c.loop = loop;
+  c.sigma = sigma;
+  return c;
+}
+
+// The contraction hinge of a system under a metric, on fresh states.
+double hinge_of(models::ContractionMetric& metric, const Dynamics& f, int64_t n, double beta) {
+  torch::NoGradGuard g;
+  const auto x = torch::rand({4096, n}) * 2 - 1;
+  const auto u = torch::zeros({4096, 1});
+  const auto c = disp("finite_difference", "open");
+  const auto d = propagate(f, nullptr, x, u, sample_displacements(x, c.sigma), c, false);
+  const auto e = energies(metric, x, d, "mean");
+  return contraction_loss(e.now, e.next, 0.95, beta, "ratio").item<double>();
+}
+
+models::ContractionMetric identity_metric(int64_t n) {
+  models::ContractionMetricConfig c;
+  c.fixed_identity = true;
+  return models::ContractionMetric(n, c);
+}
+
+}  // namespace
+
+TEST(Displacement, JvpEqualsFiniteDifferencesInDoubleAsSigmaShrinks) {
+  seed_torch(0);
+  models::DynamicsEnsemble model(4, 2, models::DynamicsEnsembleConfig{});
+  models::GaussianPolicy policy(models::GaussianPolicyOptions{4, 2, {32, 32}});
+  model->to(torch::kDouble);
+  policy->to(torch::kDouble);
+  model->eval();
+  Dynamics f = [&](const torch::Tensor& x, const torch::Tensor& u) { return model->predict_members(x, u); };
+  Controller pi = [&](const torch::Tensor& x) { return policy->mean_action(x); };
+  const auto x = torch::randn({64, 4}, torch::kDouble);
+  const auto u = torch::rand({64, 2}, torch::kDouble) * 2 - 1;
+  const auto dir = torch::randn({64, 4}, torch::kDouble);
+  for (const std::string loop : {"open", "closed"}) {
+    std::vector<double> errors;
+    for (const double sigma : {1e-3, 1e-4, 1e-5}) {
+      const auto xi = dir * sigma;
+      const auto fd = propagate(f, pi, x, u, xi, disp("finite_difference", loop, sigma), false).delta_next;
+      const auto jv = propagate(f, pi, x, u, xi, disp("jvp", loop, sigma), false).delta_next;
+      errors.push_back(((fd - jv).norm() / jv.norm()).item<double>());
+    }
+    // Tolerance: relative error ≤ 1e-4 at σ = 1e-5 (the finite difference is first-order accurate).
+    EXPECT_LT(errors.back(), 1e-4) << loop;
+    EXPECT_LT(errors[2], errors[0]) << loop;
+  }
+}
+
+TEST(Displacement, Float32FiniteDifferenceErrorIsMeasured) {
+  seed_torch(1);
+  models::DynamicsEnsemble model(6, 2, models::DynamicsEnsembleConfig{});
+  models::GaussianPolicy policy(models::GaussianPolicyOptions{6, 2, {32, 32}});
+  model->eval();
+  Dynamics f = [&](const torch::Tensor& x, const torch::Tensor& u) { return model->predict_members(x, u); };
+  Controller pi = [&](const torch::Tensor& x) { return policy->mean_action(x); };
+  const auto x = torch::randn({256, 6}), u = torch::rand({256, 2}) * 2 - 1;
+  const auto xi = sample_displacements(x, 0.01);
+  const auto fd32 = propagate(f, pi, x, u, xi, disp("finite_difference", "closed"), false).delta_next;
+  const auto jvp32 = propagate(f, pi, x, u, xi, disp("jvp", "closed"), false).delta_next;
+  model->to(torch::kDouble);
+  policy->to(torch::kDouble);
+  const auto truth = propagate(f, pi, x.to(torch::kDouble), u.to(torch::kDouble), xi.to(torch::kDouble),
+                               disp("jvp", "closed"), false)
+                         .delta_next;
+  const double fd_err = ((fd32.to(torch::kDouble) - truth).norm() / truth.norm()).item<double>();
+  const double jvp_err = ((jvp32.to(torch::kDouble) - truth).norm() / truth.norm()).item<double>();
+  RecordProperty("fd32_relative_error", std::to_string(fd_err));
+  RecordProperty("jvp32_relative_error", std::to_string(jvp_err));
+  std::printf("float32, sigma = 0.01: finite-difference relative error %.3g, JVP relative error %.3g\n", fd_err,
+              jvp_err);
+  EXPECT_LT(jvp_err, 1e-5);
+  EXPECT_GT(fd_err, jvp_err);
+}
+
+TEST(ContractionLoss, GradientsOfEnergiesAndLossesMatchFiniteDifferences) {
+  seed_torch(2);
+  models::ContractionMetricConfig mc;
+  mc.hidden = 6;
+  models::ContractionMetric metric(3, mc);
+  metric->to(torch::kDouble);
+  const auto x = torch::randn({5, 3}, torch::kDouble);
+  Displacements d;
+  d.xi = torch::randn({5, 3}, torch::kDouble).requires_grad_(true);
+  d.next_state = torch::randn({2, 5, 3}, torch::kDouble);
+  d.delta_next = torch::randn({2, 5, 3}, torch::kDouble).requires_grad_(true);
+  std::vector<torch::Tensor> inputs = metric->parameters();
+  inputs.push_back(d.xi);
+  inputs.push_back(d.delta_next);
+  for (const std::string form : {"ratio", "raw"}) {
+    for (const std::string reduce : {"mean", "max"}) {
+      auto f = [&] {
+        const auto e = energies(metric, x, d, reduce);
+        return contraction_loss(e.now, e.next, 0.95, 3.0, form);
+      };
+      EXPECT_LT(test::max_gradient_error(f, inputs), 1e-6) << form << " " << reduce;
+    }
+  }
+  ContractionLossConfig lc;
+  auto total = [&] { return metric_loss(energies(metric, x, d, "mean"), lc, 2.0).total; };
+  EXPECT_LT(test::max_gradient_error(total, inputs), 1e-6);
+  // The condition penalty alone, on matrices with separated eigenvalues.
+  const auto Q = std::get<0>(torch::linalg_qr(torch::randn({4, 3, 3}, torch::kDouble)));
+  const auto lam = torch::tensor({1.0, 2.0, 4.0}, torch::kDouble).requires_grad_(true);
+  auto cond = [&] { return condition_penalty(torch::matmul(Q * lam, Q.transpose(-1, -2))); };
+  EXPECT_LT(test::max_gradient_error(cond, {lam}), 1e-6);
+  EXPECT_NEAR(cond().item<double>(), 16.0, 1e-9);
+}
+
+TEST(ContractionLoss, SymmetryPenaltyAndBetaSchedule) {
+  const auto M = torch::tensor({{1.0, 2.0}, {0.0, 1.0}}, torch::kDouble).unsqueeze(0);
+  EXPECT_DOUBLE_EQ(symmetry_penalty(M).item<double>(), 8.0);
+  ContractionLossConfig c;
+  EXPECT_DOUBLE_EQ(annealed_beta(c, 0), c.beta_start);
+  EXPECT_NEAR(annealed_beta(c, c.beta_anneal_updates / 2), std::sqrt(c.beta_start * c.beta_end), 1e-9);
+  EXPECT_DOUBLE_EQ(annealed_beta(c, 10 * c.beta_anneal_updates), c.beta_end);
+}
+
+TEST(ContractionLoss, LinearSystemsWithIdentityMetric) {
+  seed_torch(3);
+  auto metric = identity_metric(2);
+  const auto B = torch::zeros({2, 1});
+  // ‖A‖₂ = 0.8 < α: contracting in the Euclidean metric.
+  const auto A_contract = torch::tensor({{0.8, 0.0}, {0.0, -0.6}});
+  const double contracting = hinge_of(metric, linear_system(A_contract, B), 2, 100.0);
+  // ‖A‖₂ = 1.2 in every direction: expanding.
+  const auto A_expand = torch::tensor({{1.2, 0.0}, {0.0, 1.2}});
+  const double expanding = hinge_of(metric, linear_system(A_expand, B), 2, 100.0);
+  EXPECT_LT(contracting, 1e-6);
+  EXPECT_NEAR(expanding, 1.44 - 0.9025, 1e-3);
+}
+
+TEST(ContractionLoss, LearnedMetricFindsANonEuclideanContraction) {
+  seed_torch(4);
+  // Spectral radius 0.5 but ‖A‖₂ ≈ 1.21: contracting only in a non-Euclidean metric.
+  const auto A = torch::tensor({{0.5, 1.0}, {0.0, 0.5}});
+  const auto f = linear_system(A, torch::zeros({2, 1}));
+  auto euclid = identity_metric(2);
+  const double identity_loss = hinge_of(euclid, f, 2, 100.0);
+  models::ContractionMetricConfig mc;
+  models::ContractionMetric metric(2, mc);
+  ContractionLossConfig lc;
+  lc.beta_start = lc.beta_end = 100.0;
+  MetricLearner learner(metric, models::OptimizerConfig{}, lc, disp("finite_difference", "open"));
+  for (int i = 0; i < 1500; ++i) {
+    const auto x = torch::rand({256, 2}) * 2 - 1;
+    learner.update(f, nullptr, x, torch::zeros({256, 1}));
+  }
+  const double learned_loss = hinge_of(metric, f, 2, 100.0);
+  RecordProperty("identity_loss", std::to_string(identity_loss));
+  RecordProperty("learned_loss", std::to_string(learned_loss));
+  std::printf("hinge with M = I: %.4g, with the learned metric: %.4g\n", identity_loss, learned_loss);
+  EXPECT_GT(identity_loss, 0.05);
+  EXPECT_LT(learned_loss, 1e-3);
+}
+
+TEST(Stability, ClosedLoopTermReachesThePolicyOpenLoopDoesNot) {
+  seed_torch(5);
+  models::GaussianPolicy policy(models::GaussianPolicyOptions{2, 1, {16, 16}});
+  Controller pi = [&](const torch::Tensor& x) { return policy->mean_action(x); };
+  const auto f = linear_system(torch::tensor({{1.0, 0.1}, {0.0, 1.0}}), torch::tensor({{0.0}, {0.5}}));
+  models::ContractionMetric metric(2, models::ContractionMetricConfig{});
+  const auto x = torch::randn({128, 2});
+  const auto u = torch::zeros({128, 1});
+  ContractionLossConfig lc;
+  for (const std::string form : {"finite_difference", "jvp"}) {
+    for (auto& p : policy->parameters()) p.mutable_grad() = torch::Tensor();
+    const auto closed = policy_stability_term(metric, f, pi, x, u, disp(form, "closed"), lc, 10.0);
+    closed.backward();
+    double norm = 0.0;
+    for (const auto& p : policy->parameters())
+      if (p.grad().defined()) norm += p.grad().square().sum().item<double>();
+    EXPECT_GT(norm, 0.0) << form;
+    for (const auto& p : metric->parameters()) EXPECT_FALSE(p.grad().defined()) << form;
+
+    for (auto& p : policy->parameters()) p.mutable_grad() = torch::Tensor();
+    const auto open = policy_stability_term(metric, f, pi, x, u, disp(form, "open"), lc, 10.0);
+    if (open.requires_grad()) open.backward();
+    for (const auto& p : policy->parameters()) {
+      EXPECT_TRUE(!p.grad().defined() || p.grad().abs().max().item<double>() == 0.0) << form;
+    }
+  }
+}
+
+TEST(Stability, AdaptiveWeightFollowsTheReturn) {
+  StabilityConfig c;
+  AdaptiveStabilityWeight w(c);
+  EXPECT_DOUBLE_EQ(w.value(), 0.1);
+  w.update(-500);  // first return: reference only
+  EXPECT_DOUBLE_EQ(w.value(), 0.1);
+  w.update(-400);  // improved
+  EXPECT_DOUBLE_EQ(w.value(), 0.1 * 0.995);
+  w.update(-450);  // worse
+  EXPECT_DOUBLE_EQ(w.value(), 0.1 * 0.995 * 1.02);
+  for (int i = 0; i < 2000; ++i) w.update(-1000 - i);
+  EXPECT_DOUBLE_EQ(w.value(), 2.0);
+  for (int i = 0; i < 2000; ++i) w.update(i);
+  EXPECT_DOUBLE_EQ(w.value(), 0.05);
+  StabilityConfig off;
+  off.beta_stab_init = 0.0;
+  AdaptiveStabilityWeight z(off);
+  z.update(1);
+  z.update(0);
+  EXPECT_EQ(z.value(), 0.0);
+}
+
+TEST(Diagnostics, RateAndRatio) {
+  Energies e;
+  e.now = torch::tensor({1.0, 1.0, 2.0, 4.0});
+  e.next = torch::tensor({0.5, 1.0, 1.0, 8.0});
+  const auto d = diagnose(e, 0.95);
+  EXPECT_DOUBLE_EQ(d.contraction_rate, 0.5);
+  EXPECT_NEAR(d.energy_ratio, (0.5 + 1.0 + 0.5 + 2.0) / 4, 1e-7);
+}

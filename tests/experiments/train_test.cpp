@@ -1,0 +1,147 @@
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cdm/core/config.h"
+#include "experiments/run.h"
+#include "tests/support/run_cli.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_config.h"
+
+using namespace cdm;
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::vector<std::string>> read_rows(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, experiments::kMetricsHeader);
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST(TrainRun, WritesTheRunDirectory) {
+  cdm::testing::TempDir tmp;
+  const auto dir = tmp.path() / "run";
+  experiments::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  auto cfg = test::tiny_config();
+  cfg.steps = 500;
+  const auto s = experiments::train_run(cfg, o);
+  EXPECT_EQ(s.env_steps, 500);
+  for (const char* f : {"config.yaml", "metrics.csv", "summary.json", "log.txt", "checkpoints/latest.pt"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  const auto rows = read_rows(dir / "metrics.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows.back()[0], "5");
+  EXPECT_EQ(rows.back()[1], "500");
+  const auto j = nlohmann::json::parse(read_file(dir / "summary.json"));
+  EXPECT_EQ(j["env_steps"], 500);
+  EXPECT_DOUBLE_EQ(j["final_eval_return"].get<double>(), s.final_return);
+  EXPECT_TRUE(j.contains("versions"));
+  EXPECT_EQ(j["device"], "cpu");
+  // The resolved config reloads to the same values.
+  const auto back = experiments::load_run_config(dir.string());
+  EXPECT_EQ(back.schedule.iteration_steps, 100);
+  EXPECT_EQ(back.model.hidden, 32);
+  // A second run into the same directory is refused.
+  EXPECT_THROW(experiments::train_run(cfg, o), InputError);
+}
+
+TEST(TrainRun, ResumeContinuesMetricsWithoutDuplicates) {
+  cdm::testing::TempDir tmp;
+  const auto dir = tmp.path() / "run";
+  experiments::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  auto cfg = test::tiny_config();
+  cfg.steps = 400;
+  experiments::train_run(cfg, o);
+  // A row logged after the last checkpoint (a process killed before it saved) is dropped on resume.
+  {
+    std::ofstream m(dir / "metrics.csv", std::ios::app);
+    m << "5,500,1.0,-1,0,,,,,,,,,,\n";
+  }
+  o.resume = true;
+  agents::TrainConfig more;
+  more.steps = 700;
+  const auto s = experiments::train_run(more, o);
+  EXPECT_EQ(s.env_steps, 700);
+  const auto rows = read_rows(dir / "metrics.csv");
+  ASSERT_EQ(rows.size(), 7u);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i][0], std::to_string(i + 1));
+    EXPECT_EQ(rows[i][1], std::to_string(100 * (i + 1)));
+  }
+  EXPECT_GE(std::stod(rows[4][2]), std::stod(rows[3][2]));
+}
+
+TEST(Cli, TrainAndEval) {
+  cdm::testing::TempDir tmp;
+  const auto dir = (tmp.path() / "run").string();
+  const auto r = cdm::testing::run_cli({"train", "--env", "pendulum", "--steps", "400", "--seed", "3", "--out", dir, "--set",
+                          "schedule.warmup_steps=300", "--set", "schedule.iteration_steps=200", "--set",
+                          "schedule.updates_per_step=1", "--set", "schedule.model_updates=3", "--set",
+                          "schedule.metric_updates=3", "--set", "schedule.rollout_batch=50", "--set",
+                          "schedule.eval_every=1", "--set", "schedule.eval_episodes=1", "--set", "sac.hidden_width=16",
+                          "--set", "model.hidden=16", "--set", "metric.hidden=8"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("final evaluation"));
+  EXPECT_THAT(r.out, HasSubstr(dir));
+  const auto e = cdm::testing::run_cli({"eval", "--run", dir, "--episodes", "2"});
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_THAT(e.out, HasSubstr("400 env steps"));
+  EXPECT_THAT(e.out, HasSubstr("over 2 episodes"));
+}
+
+TEST(Cli, TrainRejectsBadConfig) {
+  cdm::testing::TempDir tmp;
+  const auto dir = (tmp.path() / "run").string();
+  auto r = cdm::testing::run_cli({"train", "--env", "pendulum", "--out", dir, "--set", "schedule.nosuch=1"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("unknown config key 'schedule.nosuch'"));
+  EXPECT_THAT(r.err, HasSubstr("warmup_steps"));
+  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--out", dir, "--set", "contraction.alpha=1.5"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("contraction.alpha"));
+  EXPECT_THAT(r.err, HasSubstr("(0, 1)"));
+  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--out", dir, "--preset", "fast"});
+  EXPECT_THAT(r.err, HasSubstr("unknown preset 'fast'"));
+  r = cdm::testing::run_cli({"eval", "--run", (tmp.path() / "none").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("not a run directory"));
+  EXPECT_FALSE(fs::exists(dir + "/config.yaml"));
+}
+
+TEST(Readme, DocumentsEveryConfigKey) {
+  agents::TrainConfig cfg;
+  const auto table = config::markdown_table(cfg);
+  const auto readme = read_file(fs::path(CDM_SOURCE_DIR) / "README.md");
+  EXPECT_NE(readme.find(table), std::string::npos)
+      << "README.md's config table differs from `cdm config --markdown`; regenerate it";
+}

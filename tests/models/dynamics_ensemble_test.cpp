@@ -1,0 +1,99 @@
+#include <gtest/gtest.h>
+
+#include "cdm/core/random.h"
+#include "cdm/models/dynamics_ensemble.h"
+#include "cdm/models/ensemble_trainer.h"
+#include "envs/pendulum.h"
+#include "tests/support/env_transitions.h"
+
+using namespace cdm;
+using models::DynamicsEnsemble;
+using models::DynamicsEnsembleConfig;
+
+TEST(DynamicsEnsemble, ShapesWeightsAndSampling) {
+  seed_torch(0);
+  DynamicsEnsemble model(3, 1, DynamicsEnsembleConfig{});
+  model->eval();
+  const auto obs = torch::randn({10, 3}), act = torch::randn({10, 1});
+  const auto members = model->predict_members(obs, act);
+  ASSERT_EQ(members.sizes(), (std::vector<int64_t>{5, 10, 3}));
+  EXPECT_NEAR(model->weights().sum().item<double>(), 1.0, 1e-6);
+  EXPECT_TRUE(torch::allclose(model->predict_mean(obs, act), members.mean(0), 1e-5, 1e-6));
+  // A random member per row: each row equals one member's prediction.
+  const auto s = model->sample_next(obs, act);
+  for (int64_t i = 0; i < 10; ++i) {
+    bool found = false;
+    for (int64_t k = 0; k < 5; ++k) found = found || torch::equal(s[i], members[k][i]);
+    EXPECT_TRUE(found) << i;
+  }
+  EXPECT_EQ(model->variance(obs, act).sizes(), (std::vector<int64_t>{10}));
+  // Members are distinct networks.
+  EXPECT_FALSE(torch::allclose(members[0], members[1]));
+}
+
+TEST(DynamicsEnsemble, BatchNormIsPerMemberAndUsesRunningStatsInEval) {
+  seed_torch(1);
+  DynamicsEnsembleConfig c;
+  c.dropout = 0.0;
+  DynamicsEnsemble model(2, 1, c);
+  model->train();
+  const auto in = torch::randn({5, 64, 3});
+  model->forward_normalized(in);
+  model->eval();
+  const auto a = model->forward_normalized(in.slice(1, 0, 8));
+  const auto b = model->forward_normalized(in.slice(1, 0, 16)).slice(1, 0, 8);
+  EXPECT_TRUE(torch::allclose(a, b, 1e-5, 1e-6));  // eval output of a row does not depend on the batch
+  // Member k's output depends only on member k's input.
+  auto in2 = in.clone();
+  in2[1].add_(1.0);
+  const auto y1 = model->forward_normalized(in), y2 = model->forward_normalized(in2);
+  EXPECT_TRUE(torch::equal(y1[0], y2[0]));
+  EXPECT_FALSE(torch::equal(y1[1], y2[1]));
+}
+
+TEST(DynamicsEnsemble, FitsPendulumAndIsUncertainOffTheData) {
+  seed_torch(2);
+  envs::Pendulum env;
+  const auto train = cdm::testing::collect_transitions(env, 10000, 3, 200);
+  const auto test = cdm::testing::collect_transitions(env, 2000, 4, 200);
+  auto to_f = [](const torch::Tensor& t) { return t.to(torch::kFloat); };
+  const auto obs = to_f(train.obs), act = to_f(train.act), next = to_f(train.next_obs);
+  DynamicsEnsemble model(3, 1, DynamicsEnsembleConfig{});
+  model->fit_normalizers(obs, act, next);
+  models::EnsembleTrainer trainer(model, models::OptimizerConfig{});
+  Rng rng(5);
+  const int64_t K = 5, B = 256, N = obs.size(0);
+  for (int step = 0; step < 400; ++step) {
+    const auto idx = torch::randint(N, {K, B}, torch::kLong);
+    trainer.step(obs.index({idx}), act.index({idx}), next.index({idx}));
+  }
+  model->eval();
+  torch::NoGradGuard g;
+  const auto tobs = to_f(test.obs), tact = to_f(test.act), tnext = to_f(test.next_obs);
+  const auto pred = model->predict_mean(tobs, tact);
+  // Normalised MSE of the state change on held-out transitions.
+  const double nmse = ((pred - tnext) / model->out_std).square().mean().item<double>();
+  RecordProperty("normalized_mse", std::to_string(nmse));
+  EXPECT_LT(nmse, 0.01);
+  // Off the data (speeds beyond the ±8 clip, torques beyond ±2) the members disagree more.
+  const double on = model->variance(tobs, tact).mean().item<double>();
+  auto far_obs = tobs.clone();
+  far_obs.select(1, 2).mul_(6.0);
+  const double off = model->variance(far_obs, tact * 5).mean().item<double>();
+  RecordProperty("variance_on", std::to_string(on));
+  RecordProperty("variance_off", std::to_string(off));
+  EXPECT_GT(off, 10 * on);
+}
+
+TEST(DynamicsEnsemble, SameSeedBitwiseSameTraining) {
+  auto run = [] {
+    seed_torch(7);
+    DynamicsEnsemble model(3, 1, DynamicsEnsembleConfig{});
+    models::EnsembleTrainer trainer(model, models::OptimizerConfig{});
+    const auto obs = torch::randn({5, 64, 3}), act = torch::randn({5, 64, 1}), next = torch::randn({5, 64, 3});
+    for (int i = 0; i < 5; ++i) trainer.step(obs, act, next);
+    model->eval();
+    return model->predict_members(obs[0], act[0]);
+  };
+  EXPECT_TRUE(torch::equal(run(), run()));
+}
