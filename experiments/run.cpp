@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -32,13 +33,19 @@ constexpr uint64_t kStreamEval = 1'000'000;
 
 std::string num(double x) { return std::isfinite(x) ? fmt::format("{:.6g}", x) : std::string(""); }
 
-// Keeps the header and the rows of iterations ≤ `iteration`; returns the wall time of the last kept row.
-double truncate_metrics(const std::string& path, int64_t iteration) {
+// What the kept rows of a metrics file say.
+struct KeptMetrics {
+  double wall_s = 0.0;                                          // wall time of the last kept row
+  double best_return = -std::numeric_limits<double>::infinity();  // best evaluation return
+};
+
+// Keeps the header and the rows of iterations ≤ `iteration`; a malformed row is an InputError.
+KeptMetrics truncate_metrics(const std::string& path, int64_t iteration) {
+  KeptMetrics kept;
   std::ifstream in(path);
-  if (!in) return 0.0;
+  if (!in) return kept;
   std::vector<std::string> keep;
   std::string line;
-  double wall = 0.0;
   bool header = true;
   while (std::getline(in, line)) {
     if (header) {
@@ -49,13 +56,15 @@ double truncate_metrics(const std::string& path, int64_t iteration) {
     }
     if (line.empty()) continue;
     std::stringstream ss(line);
-    std::string it, steps, w;
+    std::string it, steps, w, ret;
     std::getline(ss, it, ',');
     std::getline(ss, steps, ',');
     std::getline(ss, w, ',');
+    std::getline(ss, ret, ',');
     try {
       if (std::stoll(it) > iteration) continue;
-      wall = std::stod(w);
+      kept.wall_s = std::stod(w);
+      if (!ret.empty()) kept.best_return = std::max(kept.best_return, std::stod(ret));
     } catch (const std::exception&) {
       throw InputError(fmt::format("'{}': malformed row '{}'", path, line));
     }
@@ -68,7 +77,7 @@ double truncate_metrics(const std::string& path, int64_t iteration) {
     for (const auto& l : keep) out << l << '\n';
   }
   fs::rename(tmp, path);
-  return wall;
+  return kept;
 }
 
 void write_text_atomic(const std::string& path, const std::string& text) {
@@ -115,12 +124,13 @@ RunSummary train_run(agents::TrainConfig config, const RunOptions& o) {
   const torch::Device device = parse_device(config.device);
   set_threads(config.threads);
   agents::Agent agent(config, device);
-  double wall_offset = 0.0;
+  KeptMetrics kept;
   if (o.resume) {
     agent.load(ckpt);
-    wall_offset = truncate_metrics(metrics_path, agent.iteration());
+    kept = truncate_metrics(metrics_path, agent.iteration());
     spdlog::info("resumed {} at iteration {}, {} env steps", o.out_dir, agent.iteration(), agent.env_steps());
   }
+  const double wall_offset = kept.wall_s;
   const bool new_metrics = !fs::exists(metrics_path);
   std::ofstream metrics(metrics_path, std::ios::app);
   if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
@@ -131,20 +141,7 @@ RunSummary train_run(agents::TrainConfig config, const RunOptions& o) {
   Progress progress(config.steps, fmt::format("{} {}", config.algo, config.env.name), stderr,
                     o.progress ? 10.0 : 1e9);
   RunSummary summary;
-  summary.best_return = -std::numeric_limits<double>::infinity();
-  // Best return so far, from the kept rows.
-  {
-    std::ifstream in(metrics_path);
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string f;
-      for (int i = 0; i < 4 && std::getline(ss, f, ','); ++i) {
-      }
-      if (!f.empty()) summary.best_return = std::max(summary.best_return, std::stod(f));
-    }
-  }
+  summary.best_return = kept.best_return;
   int evaluations = 0;
   bool evaluated_last = false;
   std::string status;

@@ -71,7 +71,7 @@ bool Agent::stability_enabled() const {
   return model_based() && stability_.value() > 0.0 && model_trainings_ > 0;
 }
 
-void Agent::collect_step(IterationStats& stats, double& return_sum, int& episodes) {
+void Agent::collect_step(double& return_sum, int& episodes) {
   const auto& spec = env_->spec();
   if (env_steps_ < config_.schedule.warmup_steps) {
     for (int j = 0; j < spec.act_dim; ++j) action_[j] = rng_.uniform(spec.act_low[j], spec.act_high[j]);
@@ -90,7 +90,6 @@ void Agent::collect_step(IterationStats& stats, double& return_sum, int& episode
   } else {
     obs_.swap(next_obs_);
   }
-  (void)stats;
 }
 
 void Agent::sac_update(IterationStats& stats, int& count) {
@@ -193,7 +192,7 @@ IterationStats Agent::iterate() {
   double return_sum = 0.0;
   int episodes = 0, sac_count = 0;
   for (int64_t i = 0; i < s.iteration_steps && env_steps_ < config_.steps; ++i) {
-    collect_step(stats, return_sum, episodes);
+    collect_step(return_sum, episodes);
     if (env_steps_ >= ready_at) {
       for (int u = 0; u < s.updates_per_step; ++u) sac_update(stats, sac_count);
     }

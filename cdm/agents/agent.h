@@ -79,8 +79,9 @@ class Agent {
   // Writes every piece of state (networks, optimisers, normalisers, buffers, random states,
   // β_stab, counters) to `path` atomically: a temporary file, then a rename.
   void save(const std::string& path) const;
-  // Loads what save() wrote; a checkpoint of another environment, algorithm or network size, or a
-  // corrupt file, throws cdm::Error naming the problem and leaves the agent unchanged.
+  // Loads what save() wrote. A checkpoint of another environment, algorithm or network size, or an
+  // unreadable file, throws cdm::Error naming the problem before anything changes; an archive that
+  // turns out incomplete part-way also throws, and the agent must not be used afterwards.
   void load(const std::string& path);
 
   SacLearner& learner() { return *sac_; }
@@ -91,7 +92,7 @@ class Agent {
  private:
   bool model_based() const { return config_.algo == "cdm"; }
   bool stability_enabled() const;
-  void collect_step(IterationStats& stats, double& return_sum, int& episodes);
+  void collect_step(double& return_sum, int& episodes);
   void sac_update(IterationStats& stats, int& count);
   void train_model(IterationStats& stats);
   void train_metric(IterationStats& stats);

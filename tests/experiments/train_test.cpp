@@ -145,3 +145,33 @@ TEST(Readme, DocumentsEveryConfigKey) {
   EXPECT_NE(readme.find(table), std::string::npos)
       << "README.md's config table differs from `cdm config --markdown`; regenerate it";
 }
+
+TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {
+  cdm::testing::TempDir tmp;
+  const auto dir = tmp.path() / "run";
+  experiments::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  auto cfg = test::tiny_config();
+  cfg.steps = 300;
+  experiments::train_run(cfg, o);
+  const auto before = read_file(dir / "metrics.csv");
+  {
+    std::ofstream m(dir / "metrics.csv", std::ios::app);
+    m << "2,200,abc,xyz\n";
+  }
+  o.resume = true;
+  agents::TrainConfig more;
+  more.steps = 400;
+  try {
+    experiments::train_run(more, o);
+    FAIL() << "resume accepted a malformed metrics row";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("malformed row"));
+  }
+  // The checkpoint is untouched and still loads.
+  agents::Agent agent(experiments::load_run_config(dir.string()), torch::kCPU);
+  agent.load(experiments::checkpoint_path(dir.string()));
+  EXPECT_EQ(agent.env_steps(), 300);
+  EXPECT_THAT(read_file(dir / "metrics.csv"), HasSubstr(before));
+}
