@@ -9,19 +9,15 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include "cdm/core/embedded_text.h"
 #include "cdm/core/error.h"
 
 namespace cdm::envs {
 
 // Defined in the build-generated embedded_models.cpp (see envs/CMakeLists.txt).
 namespace detail {
-struct EmbeddedText {
-  const char* name;
-  const char* text;
-  std::size_t size;
-};
-extern const EmbeddedText kEmbeddedModels[];
-extern const std::size_t kEmbeddedModelCount;
+extern const cdm::EmbeddedText kEmbeddedModels[];
+extern const std::size_t kEmbeddedModels_count;
 }  // namespace detail
 
 namespace {
@@ -77,7 +73,7 @@ MjModelPtr compile_mjcf(const std::string& xml, const std::string& name, std::st
 
 std::vector<std::string> embedded_model_names() {
   std::vector<std::string> names;
-  for (std::size_t i = 0; i < detail::kEmbeddedModelCount; ++i) names.emplace_back(detail::kEmbeddedModels[i].name);
+  for (std::size_t i = 0; i < detail::kEmbeddedModels_count; ++i) names.emplace_back(detail::kEmbeddedModels[i].name);
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -85,7 +81,7 @@ std::vector<std::string> embedded_model_names() {
 const std::string& embedded_model_xml(const std::string& name) {
   static const std::map<std::string, std::string> texts = [] {
     std::map<std::string, std::string> t;
-    for (std::size_t i = 0; i < detail::kEmbeddedModelCount; ++i) {
+    for (std::size_t i = 0; i < detail::kEmbeddedModels_count; ++i) {
       const auto& e = detail::kEmbeddedModels[i];
       t.emplace(e.name, std::string(e.text, e.size));
     }

@@ -5,16 +5,12 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "cdm/core/embedded_text.h"
 #include "cdm/core/error.h"
 
 namespace cdm::experiments {
 namespace detail {
-struct EmbeddedText {
-  const char* name;
-  const char* text;
-  std::size_t size;
-};
-extern const EmbeddedText kPresets[];
+extern const cdm::EmbeddedText kPresets[];
 extern const std::size_t kPresets_count;
 }  // namespace detail
 
