@@ -1,4 +1,4 @@
-// Entry point of the benchmark programs: the same allocator tuning and thread
+// Entry point of the benchmark programs: the same runtime tuning and thread
 // count as the `cdm` program.
 
 #include <benchmark/benchmark.h>
@@ -8,9 +8,11 @@
 #include "experiments/runtime.h"
 
 int main(int argc, char** argv) {
-  cdm::experiments::tune_allocator();
+  const auto runtime = cdm::experiments::tune_runtime();
   cdm::init_logging("warn");
   cdm::set_threads(1);
+  benchmark::AddCustomContext("allocator", runtime.allocator);
+  benchmark::AddCustomContext("blas_kernel", runtime.blas_kernel.empty() ? "not OpenBLAS" : runtime.blas_kernel);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -43,8 +43,7 @@ function(cdm_library name)
 endfunction()
 
 # cdm_link_allocator(target): jemalloc when available.
-# Programs link it; the experiments library is told so (runtime.cpp then skips
-# the glibc tuning).
+# Programs link it; experiments/runtime.cpp finds it at run time (mallctl) and tunes it.
 function(cdm_link_allocator target)
   if(CDM_JEMALLOC_LIBRARY)
     target_link_libraries(${target} PRIVATE ${CDM_JEMALLOC_LIBRARY})

@@ -6,6 +6,6 @@
 #include "experiments/runtime.h"
 
 int main(int argc, char** argv) {
-  cdm::experiments::tune_allocator();
+  cdm::experiments::tune_runtime();
   return cdm::experiments::cdm_main(argc, argv, std::cout, std::cerr);
 }

@@ -17,6 +17,7 @@
 #include "cdm/core/progress.h"
 #include "cdm/core/random.h"
 #include "cdm/core/version.h"
+#include "experiments/runtime.h"
 #include "experiments/version_info.h"
 
 namespace fs = std::filesystem;
@@ -138,6 +139,8 @@ RunSummary train_run(agents::TrainConfig config, const RunOptions& o) {
 
   spdlog::info("training {} on {} for {} env steps (seed {}, device {}, {} thread(s)) into {}", config.algo,
                config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
+  spdlog::info("allocator: {}; BLAS kernel: {}", runtime_settings().allocator,
+               runtime_settings().blas_kernel.empty() ? "not OpenBLAS" : runtime_settings().blas_kernel);
   Progress progress(config.steps, fmt::format("{} {}", config.algo, config.env.name), stderr,
                     o.progress ? 10.0 : 1e9);
   RunSummary summary;
@@ -196,6 +199,7 @@ RunSummary train_run(agents::TrainConfig config, const RunOptions& o) {
   j["wall_s"] = summary.wall_s;
   j["device"] = device.str();
   j["threads"] = config.threads;
+  j["runtime"] = {{"allocator", runtime_settings().allocator}, {"blas_kernel", runtime_settings().blas_kernel}};
   j["versions"] = {{"cdm", CDM_VERSION}, {"libtorch", torch_version()}, {"full", version_string()}};
   write_text_atomic((dir / "summary.json").string(), j.dump(2) + "\n");
   return summary;

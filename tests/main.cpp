@@ -7,7 +7,7 @@
 #include "experiments/runtime.h"
 
 int main(int argc, char** argv) {
-  cdm::experiments::tune_allocator();
+  cdm::experiments::tune_runtime();
   ::testing::InitGoogleTest(&argc, argv);
   cdm::init_logging("warn");
   cdm::set_threads(1);

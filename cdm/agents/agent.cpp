@@ -108,7 +108,7 @@ void Agent::sac_update(IterationStats& stats, int& count) {
     batch = real_->sample(B, rng_, device_);
   }
   ExtraPolicyLoss extra;
-  if (stability_enabled()) {
+  if (stability_enabled() && sac_->updates() % config_.schedule.stability_every == 0) {
     const double weight = stability_.value();
     const double beta = contraction::annealed_beta(config_.contraction, metric_learner_->updates());
     const int64_t m = std::min<int64_t>(config_.schedule.stability_batch, batch.size());

@@ -24,6 +24,8 @@ void ScheduleConfig::visit(config::Visitor& v) {
           config::closed(0, 1));
   v.field("stability_batch", stability_batch, "states per evaluation of the policy's stability term",
           config::closed(1, 1 << 20));
+  v.field("stability_every", stability_every,
+          "the policy's stability term joins every k-th SAC update (1 = every update)", config::closed(1, 1000000));
   v.field("eval_every", eval_every, "iterations between evaluations", config::closed(1, 1000000));
   v.field("eval_episodes", eval_episodes, "episodes of the deterministic policy per evaluation",
           config::closed(1, 100000));

@@ -23,7 +23,7 @@ namespace cdm::agents {
 // the metric (`metric_updates`), refreshes the model-rollout buffer and runs `policy_updates`
 // further SAC updates. The `paper` preset (Appendix C.2) uses 10 episodes per iteration with
 // 50/25/50 updates; the `efficient` preset trains the model every few hundred steps and runs
-// several SAC updates per env step on model rollouts, as MBPO schedules it.
+// SAC updates after every env step on model rollouts, as MBPO schedules it.
 struct ScheduleConfig : config::Section {
   int64_t warmup_steps = 1000;        // uniformly random actions before learning starts
   int64_t iteration_steps = 250;      // env steps collected per iteration
@@ -37,6 +37,7 @@ struct ScheduleConfig : config::Section {
   int model_retain_iterations = 5;    // iterations of rollouts kept in the model buffer
   double real_ratio = 0.1;            // fraction of real transitions in each SAC batch
   int stability_batch = 64;           // states per evaluation of the policy's stability term
+  int stability_every = 1;            // the stability term joins every k-th SAC update
   int eval_every = 1;                 // iterations between evaluations
   int eval_episodes = 10;             // episodes of the deterministic policy per evaluation
   int checkpoint_every = 1;           // evaluations between checkpoints (and one at the end)

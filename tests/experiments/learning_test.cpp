@@ -1,0 +1,91 @@
+// Learning, measured. The fast suite holds one short Pendulum run that must clearly improve on
+// the untrained policy; the Slow* tests (label `slow`, `make test-slow`) run the thresholds of the
+// trainer with the exact commands a user types, on the default preset.
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/run_cli.h"
+#include "tests/support/temp_dir.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json read_summary(const fs::path& run) {
+  std::ifstream in(run / "summary.json");
+  EXPECT_TRUE(in.good()) << "no summary.json in " << run;
+  return nlohmann::json::parse(in);
+}
+
+// The evaluation returns of metrics.csv, in order.
+std::vector<double> eval_returns(const fs::path& run) {
+  std::ifstream in(run / "metrics.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> r;
+  while (std::getline(in, line)) {
+    // iteration,env_steps,wall_s,eval_return,...
+    size_t pos = 0;
+    for (int i = 0; i < 3; ++i) pos = line.find(',', pos) + 1;
+    r.push_back(std::stod(line.substr(pos, line.find(',', pos) - pos)));
+  }
+  return r;
+}
+
+// Trains with `args` (after `cdm train`) into a fresh directory and returns its summary.
+nlohmann::json train(const std::vector<std::string>& args, const fs::path& out) {
+  std::vector<std::string> cli{"train"};
+  cli.insert(cli.end(), args.begin(), args.end());
+  cli.insert(cli.end(), {"--out", out.string()});
+  const auto r = cdm::testing::run_cli(cli);
+  EXPECT_EQ(r.code, 0) << r.err;
+  return read_summary(out);
+}
+
+}  // namespace
+
+// CDM on Pendulum with small networks for 3,000 env steps: the first evaluation (after the
+// random warm-up, before any update) is the untrained policy's return, about −1200 to −1600.
+TEST(Learning, ShortPendulumRunImprovesOverTheUntrainedPolicy) {
+  cdm::testing::TempDir dir;
+  const auto s = train({"--env", "pendulum", "--algo", "cdm", "--steps", "3000", "--seed", "0",
+                        "--set", "schedule.warmup_steps=500", "--set", "schedule.iteration_steps=500",
+                        "--set", "schedule.updates_per_step=3", "--set", "schedule.model_updates=100",
+                        "--set", "schedule.metric_updates=20", "--set", "schedule.stability_every=4",
+                        "--set", "schedule.eval_every=1", "--set", "schedule.eval_episodes=5", "--set", "sac.hidden_width=64",
+                        "--set", "model.hidden=64", "--set", "model.members=3", "--set", "metric.hidden=32"},
+                       dir.path() / "run");
+  const auto returns = eval_returns(dir.path() / "run");
+  ASSERT_GE(returns.size(), 2u);
+  const double untrained = returns.front(), last = s["final_eval_return"].get<double>();
+  EXPECT_GT(last, untrained + 400.0) << "untrained " << untrained << ", final " << last;
+  EXPECT_GT(last, -800.0);
+}
+
+namespace {
+
+void expect_pendulum_solved(const char* seed) {
+  cdm::testing::TempDir dir;
+  const auto s = train({"--env", "pendulum", "--algo", "cdm", "--steps", "15000", "--seed", seed}, dir.path() / "run");
+  EXPECT_GE(s["final_eval_return"].get<double>(), -200.0) << "seed " << seed;
+}
+
+}  // namespace
+
+// `cdm train --env pendulum --algo cdm --steps 15000 --seed S` ends at a mean return ≥ −200.
+TEST(SlowLearning, PendulumCdmSeed0) { expect_pendulum_solved("0"); }
+TEST(SlowLearning, PendulumCdmSeed1) { expect_pendulum_solved("1"); }
+TEST(SlowLearning, PendulumCdmSeed2) { expect_pendulum_solved("2"); }
+
+// `cdm train --env cartpole_continuous --algo cdm --steps 5000` reaches the maximum return, 200.
+TEST(SlowLearning, CartpoleCdmReachesTheMaximum) {
+  cdm::testing::TempDir dir;
+  const auto s = train({"--env", "cartpole_continuous", "--algo", "cdm", "--steps", "5000"}, dir.path() / "run");
+  EXPECT_GE(s["best_eval_return"].get<double>(), 200.0 - 1e-9);
+}
