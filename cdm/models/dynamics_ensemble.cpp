@@ -3,6 +3,7 @@
 #include <string>
 
 #include "cdm/core/error.h"
+#include "cdm/nn/batch_norm_relu_dropout.h"
 
 namespace cdm::models {
 namespace {
@@ -46,6 +47,14 @@ DynamicsEnsembleImpl::DynamicsEnsembleImpl(int64_t obs_dim, int64_t act_dim, con
   out_std = register_buffer("out_std", torch::ones({obs_dim}));
 }
 
+void DynamicsEnsembleImpl::update_running_stats(size_t i, const torch::Tensor& mean, const torch::Tensor& var,
+                                                int64_t n) {
+  torch::NoGradGuard no_grad;
+  const double rows = static_cast<double>(n);
+  bn_mean_[i].lerp_(mean.detach(), kBnMomentum);
+  bn_var_[i].lerp_(var.detach() * (rows / std::max(rows - 1.0, 1.0)), kBnMomentum);
+}
+
 // Batch normalisation over the batch dimension of each member, written as plain tensor
 // operations so that forward-mode and double-backward differentiation pass through it.
 torch::Tensor DynamicsEnsembleImpl::batch_norm(size_t i, const torch::Tensor& h) {
@@ -53,12 +62,7 @@ torch::Tensor DynamicsEnsembleImpl::batch_norm(size_t i, const torch::Tensor& h)
     const auto var_mean = torch::var_mean(h, {1}, /*unbiased=*/false, /*keepdim=*/true);
     const auto& var = std::get<0>(var_mean);
     const auto& mean = std::get<1>(var_mean);
-    {
-      torch::NoGradGuard no_grad;
-      const double n = static_cast<double>(h.size(1));
-      bn_mean_[i].lerp_(mean.detach(), kBnMomentum);
-      bn_var_[i].lerp_(var.detach() * (n / std::max(n - 1.0, 1.0)), kBnMomentum);
-    }
+    update_running_stats(i, mean, var, h.size(1));
     const auto scale = bn_gamma_[i] * torch::rsqrt(var + kBnEps);
     return torch::addcmul(bn_beta_[i], h - mean, scale);
   }
@@ -71,6 +75,13 @@ torch::Tensor DynamicsEnsembleImpl::forward_normalized(const torch::Tensor& inpu
   const bool drop = is_training() && config_.dropout > 0.0;
   for (size_t i = 0; i < hidden_.size(); ++i) {
     h = hidden_[i]->forward(h);
+    if (config_.batch_norm && is_training() && nn::batch_norm_relu_dropout_supported(h)) {
+      // Training (first-order gradients only): the fused node.
+      auto fused = nn::batch_norm_relu_dropout(h, bn_gamma_[i], bn_beta_[i], config_.dropout, kBnEps);
+      update_running_stats(i, fused.batch_mean, fused.batch_var, h.size(1));
+      h = fused.output;
+      continue;
+    }
     if (config_.batch_norm) h = batch_norm(i, h);
     h = torch::relu(h);
     if (drop) h = torch::dropout(h, config_.dropout, /*train=*/true);

@@ -66,6 +66,7 @@ class DynamicsEnsembleImpl : public torch::nn::Module {
   torch::Tensor in_mean, in_std, out_mean, out_std;
 
  private:
+  void update_running_stats(size_t layer, const torch::Tensor& mean, const torch::Tensor& var, int64_t rows);
   torch::Tensor batch_norm(size_t layer, const torch::Tensor& h);
 
   int64_t obs_dim_, act_dim_;

@@ -51,6 +51,40 @@ TEST(DynamicsEnsemble, BatchNormIsPerMemberAndUsesRunningStatsInEval) {
   EXPECT_FALSE(torch::equal(y1[1], y2[1]));
 }
 
+// Training mode in float32 runs the fused batch-norm/ReLU/dropout node; in float64 the separate
+// operations. Without dropout both give the same outputs, gradients and running statistics.
+TEST(DynamicsEnsemble, FusedTrainingPathEqualsThePlainOperations) {
+  seed_torch(6);
+  DynamicsEnsembleConfig c;
+  c.dropout = 0.0;
+  c.hidden = 32;
+  DynamicsEnsemble fused(3, 1, c), plain(3, 1, c);
+  {
+    torch::NoGradGuard no_grad;
+    auto src = fused->named_parameters();
+    for (auto& p : plain->named_parameters()) p.value().copy_(src[p.key()]);
+  }
+  plain->to(torch::kDouble);
+  fused->train();
+  plain->train();
+  const auto in = torch::randn({5, 64, 4});
+  const auto y32 = fused->forward_normalized(in);
+  const auto y64 = plain->forward_normalized(in.to(torch::kDouble));
+  EXPECT_TRUE(torch::allclose(y32.to(torch::kDouble), y64, 1e-4, 1e-4));
+  y32.square().sum().backward();
+  y64.square().sum().backward();
+  auto grads64 = plain->named_parameters();
+  for (const auto& p : fused->named_parameters()) {
+    if (!p.value().grad().defined()) continue;
+    const auto want = grads64[p.key()].grad().to(torch::kFloat);
+    EXPECT_TRUE(torch::allclose(p.value().grad(), want, 1e-3, 1e-3)) << p.key();
+  }
+  auto buffers64 = plain->named_buffers();
+  for (const auto& b : fused->named_buffers()) {
+    EXPECT_TRUE(torch::allclose(b.value().to(torch::kDouble), buffers64[b.key()], 1e-4, 1e-5)) << b.key();
+  }
+}
+
 TEST(DynamicsEnsemble, FitsPendulumAndIsUncertainOffTheData) {
   seed_torch(2);
   envs::Pendulum env;

@@ -4,6 +4,7 @@
 
 #include "cdm/core/error.h"
 #include "cdm/core/random.h"
+#include "cdm/nn/batch_norm_relu_dropout.h"
 #include "cdm/nn/ensemble_linear.h"
 #include "cdm/nn/mlp.h"
 
@@ -51,4 +52,77 @@ TEST(Mlp, PolyakMovesTargetByTau) {
   }
   nn::copy_parameters(*a, *b);
   for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
+}
+
+namespace {
+
+// The separate operations the fused node replaces.
+torch::Tensor plain_bn_relu(const torch::Tensor& h, const torch::Tensor& gamma, const torch::Tensor& beta,
+                            double eps) {
+  const auto vm = torch::var_mean(h, {1}, /*unbiased=*/false, /*keepdim=*/true);
+  return torch::relu((h - std::get<1>(vm)) * torch::rsqrt(std::get<0>(vm) + eps) * gamma + beta);
+}
+
+struct BnInputs {
+  torch::Tensor h, gamma, beta;
+  explicit BnInputs(int64_t K = 3, int64_t B = 37, int64_t W = 20) {
+    h = (torch::randn({K, B, W}) * 2 + 0.5).requires_grad_();
+    gamma = (torch::rand({K, 1, W}) + 0.5).requires_grad_();
+    beta = (torch::randn({K, 1, W}) * 0.3).requires_grad_();
+  }
+};
+
+}  // namespace
+
+TEST(BatchNormReluDropout, WithoutDropoutEqualsTheSeparateOperations) {
+  seed_torch(3);
+  BnInputs a;
+  const auto fused = nn::batch_norm_relu_dropout(a.h, a.gamma, a.beta, 0.0, 1e-5);
+  const auto want = plain_bn_relu(a.h, a.gamma, a.beta, 1e-5);
+  EXPECT_TRUE(torch::allclose(fused.output, want, 1e-5, 1e-5));
+  const auto vm = torch::var_mean(a.h.detach(), {1}, false, true);
+  EXPECT_TRUE(torch::allclose(fused.batch_mean, std::get<1>(vm), 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(fused.batch_var, std::get<0>(vm), 1e-4, 1e-5));
+
+  const auto gy = torch::randn_like(want);
+  const auto g_fused = torch::autograd::grad({fused.output}, {a.h, a.gamma, a.beta}, {gy});
+  const auto g_want = torch::autograd::grad({want}, {a.h, a.gamma, a.beta}, {gy});
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_TRUE(torch::allclose(g_fused[i], g_want[i], 1e-4, 1e-5))
+        << i << ": max diff " << (g_fused[i] - g_want[i]).abs().max().item<double>();
+  }
+}
+
+TEST(BatchNormReluDropout, DropsAtRateAndScalesTheRestAndTheirGradients) {
+  seed_torch(4);
+  BnInputs a(2, 256, 256);
+  const double p = 0.3;
+  const auto fused = nn::batch_norm_relu_dropout(a.h, a.gamma, a.beta, p, 1e-5);
+  const auto plain = plain_bn_relu(a.h, a.gamma, a.beta, 1e-5).detach();
+  const auto active = plain > 0;
+  const auto kept = fused.output.detach() > 0;
+  const double drop_rate = 1.0 - kept.logical_and(active).sum().item<double>() / active.sum().item<double>();
+  EXPECT_NEAR(drop_rate, p, 0.01);
+  // Kept elements are the ReLU output scaled by 1/(1 − p).
+  EXPECT_TRUE(torch::allclose(fused.output.detach().masked_select(kept), plain.masked_select(kept) / (1 - p), 1e-4,
+                              1e-5));
+  // Gradient of beta: the upstream gradient of the kept elements, scaled.
+  const auto gy = torch::randn_like(plain);
+  const auto g = torch::autograd::grad({fused.output}, {a.beta}, {gy})[0];
+  const auto want = (gy * kept.to(torch::kFloat)).sum(1, true) / (1 - p);
+  EXPECT_TRUE(torch::allclose(g, want, 1e-3, 1e-4));
+}
+
+TEST(BatchNormReluDropout, SameSeedSameMaskAndBadInputIsAnError) {
+  BnInputs a(2, 16, 8);
+  seed_torch(5);
+  const auto y1 = nn::batch_norm_relu_dropout(a.h, a.gamma, a.beta, 0.5, 1e-5).output;
+  seed_torch(5);
+  const auto y2 = nn::batch_norm_relu_dropout(a.h, a.gamma, a.beta, 0.5, 1e-5).output;
+  const auto y3 = nn::batch_norm_relu_dropout(a.h, a.gamma, a.beta, 0.5, 1e-5).output;
+  EXPECT_TRUE(torch::equal(y1, y2));
+  EXPECT_FALSE(torch::equal(y2, y3));
+  EXPECT_THROW(nn::batch_norm_relu_dropout(a.h, a.gamma, a.beta, 1.0, 1e-5), Error);
+  EXPECT_THROW(nn::batch_norm_relu_dropout(a.h.to(torch::kDouble), a.gamma, a.beta, 0.1, 1e-5), Error);
+  EXPECT_THROW(nn::batch_norm_relu_dropout(a.h, a.gamma.squeeze(1), a.beta, 0.1, 1e-5), Error);
 }

@@ -1,0 +1,196 @@
+#include "cdm/nn/batch_norm_relu_dropout.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <cmath>
+#include <cstdint>
+#include <mutex>
+#include <vector>
+
+#include "cdm/core/error.h"
+
+namespace cdm::nn {
+namespace {
+
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+
+// A small fast generator for the dropout mask (xoshiro256**), seeded from LibTorch's generator.
+struct MaskRng {
+  uint64_t s[4];
+  explicit MaskRng(uint64_t seed) {
+    for (auto& x : s) {  // splitmix64
+      seed += 0x9E3779B97F4A7C15ull;
+      uint64_t z = seed;
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      x = z ^ (z >> 31);
+    }
+  }
+  static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  uint64_t next() {
+    const uint64_t r = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl(s[3], 45);
+    return r;
+  }
+};
+
+uint64_t draw_seed() {
+  auto gen = at::detail::getDefaultCPUGenerator();
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  return gen.get<at::CPUGeneratorImpl>()->random64();
+}
+
+// Per member k: mean and inverse std over the B rows of the [B, W] block.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void batch_stats(const float* __restrict h, int64_t B,
+                                                                              int64_t W, float eps,
+                                                                              float* __restrict mean,
+                                                                              float* __restrict var,
+                                                                              float* __restrict invstd) {
+  for (int64_t w = 0; w < W; ++w) mean[w] = 0.0f, var[w] = 0.0f;
+  for (int64_t b = 0; b < B; ++b) {
+    const float* __restrict row = h + b * W;
+    for (int64_t w = 0; w < W; ++w) mean[w] += row[w];
+  }
+  const float inv_b = 1.0f / static_cast<float>(B);
+  for (int64_t w = 0; w < W; ++w) mean[w] *= inv_b;
+  for (int64_t b = 0; b < B; ++b) {
+    const float* __restrict row = h + b * W;
+    for (int64_t w = 0; w < W; ++w) {
+      const float d = row[w] - mean[w];
+      var[w] += d * d;
+    }
+  }
+  for (int64_t w = 0; w < W; ++w) {
+    var[w] *= inv_b;
+    invstd[w] = 1.0f / std::sqrt(var[w] + eps);
+  }
+}
+
+// y = relu(gamma * (h - mean) * invstd + beta) * keep * scale, keep from 16-bit random draws.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void forward_block(
+    const float* __restrict h, const float* __restrict mean, const float* __restrict invstd,
+    const float* __restrict gamma, const float* __restrict beta, const uint16_t* __restrict draws, uint32_t drop_below,
+    float scale, int64_t B, int64_t W, float* __restrict y) {
+  for (int64_t b = 0; b < B; ++b) {
+    const float* row = h + b * W;
+    const uint16_t* d = draws + b * W;
+    float* out = y + b * W;
+    for (int64_t w = 0; w < W; ++w) {
+      const float z = gamma[w] * (row[w] - mean[w]) * invstd[w] + beta[w];
+      const float keep = d[w] >= drop_below ? scale : 0.0f;
+      out[w] = z > 0.0f ? z * keep : 0.0f;
+    }
+  }
+}
+
+// Gradients of one member: g' = grad_y * scale where y > 0; dbeta = Σ g', dgamma = Σ g' x̂,
+// dh = gamma * invstd / B * (B g' − dbeta − x̂ dgamma).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void backward_block(
+    const float* __restrict gy, const float* __restrict y, const float* __restrict h, const float* __restrict mean,
+    const float* __restrict invstd, const float* __restrict gamma, float scale, int64_t B, int64_t W,
+    float* __restrict dh, float* __restrict dgamma, float* __restrict dbeta) {
+  for (int64_t w = 0; w < W; ++w) dgamma[w] = 0.0f, dbeta[w] = 0.0f;
+  for (int64_t b = 0; b < B; ++b) {
+    const float *__restrict g = gy + b * W, *__restrict out = y + b * W, *__restrict row = h + b * W;
+    for (int64_t w = 0; w < W; ++w) {
+      const float gz = out[w] > 0.0f ? g[w] * scale : 0.0f;
+      dbeta[w] += gz;
+      dgamma[w] += gz * (row[w] - mean[w]) * invstd[w];
+    }
+  }
+  const float inv_b = 1.0f / static_cast<float>(B);
+  for (int64_t b = 0; b < B; ++b) {
+    const float *__restrict g = gy + b * W, *__restrict out = y + b * W, *__restrict row = h + b * W;
+    float* __restrict d = dh + b * W;
+    for (int64_t w = 0; w < W; ++w) {
+      const float gz = out[w] > 0.0f ? g[w] * scale : 0.0f;
+      const float xhat = (row[w] - mean[w]) * invstd[w];
+      d[w] = gamma[w] * invstd[w] * (gz - (dbeta[w] + xhat * dgamma[w]) * inv_b);
+    }
+  }
+}
+
+class Node : public torch::autograd::Function<Node> {
+ public:
+  static variable_list forward(AutogradContext* ctx, const torch::Tensor& h_in, const torch::Tensor& gamma_in,
+                               const torch::Tensor& beta_in, double p, double eps) {
+    const auto h = h_in.contiguous();
+    const auto gamma = gamma_in.contiguous(), beta = beta_in.contiguous();
+    const int64_t K = h.size(0), B = h.size(1), W = h.size(2);
+    auto y = torch::empty_like(h);
+    auto mean = torch::empty({K, 1, W}, h.options()), var = torch::empty_like(mean), invstd = torch::empty_like(mean);
+    // 16-bit uniform draws: element dropped when its draw < p·65536.
+    std::vector<uint16_t> draws(static_cast<size_t>(B * W));
+    const uint32_t drop_below = static_cast<uint32_t>(std::llround(p * 65536.0));
+    const float scale = p > 0.0 ? static_cast<float>(1.0 / (1.0 - p)) : 1.0f;
+    MaskRng rng(draw_seed());
+    for (int64_t k = 0; k < K; ++k) {
+      if (drop_below > 0) {
+        for (size_t i = 0; i < draws.size(); i += 4) {
+          const uint64_t r = rng.next();
+          for (size_t j = 0; j < 4 && i + j < draws.size(); ++j) draws[i + j] = static_cast<uint16_t>(r >> (16 * j));
+        }
+      } else {
+        std::fill(draws.begin(), draws.end(), uint16_t{0xFFFF});
+      }
+      const float* hk = h.data_ptr<float>() + k * B * W;
+      float* mk = mean.data_ptr<float>() + k * W;
+      float* ik = invstd.data_ptr<float>() + k * W;
+      batch_stats(hk, B, W, static_cast<float>(eps), mk, var.data_ptr<float>() + k * W, ik);
+      forward_block(hk, mk, ik, gamma.data_ptr<float>() + k * W, beta.data_ptr<float>() + k * W, draws.data(),
+                    drop_below, scale, B, W, y.data_ptr<float>() + k * B * W);
+    }
+    ctx->save_for_backward({h, gamma, y, mean, invstd});
+    ctx->saved_data["scale"] = static_cast<double>(scale);
+    ctx->mark_non_differentiable({mean, var});
+    return {y, mean, var};
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const auto &h = saved[0], &gamma = saved[1], &y = saved[2], &mean = saved[3], &invstd = saved[4];
+    const auto gy = grads[0].defined() ? grads[0].contiguous() : torch::zeros_like(y);
+    const float scale = static_cast<float>(ctx->saved_data["scale"].toDouble());
+    const int64_t K = h.size(0), B = h.size(1), W = h.size(2);
+    auto dh = torch::empty_like(h);
+    auto dgamma = torch::empty_like(gamma), dbeta = torch::empty_like(gamma);
+    for (int64_t k = 0; k < K; ++k) {
+      backward_block(gy.data_ptr<float>() + k * B * W, y.data_ptr<float>() + k * B * W,
+                     h.data_ptr<float>() + k * B * W, mean.data_ptr<float>() + k * W,
+                     invstd.data_ptr<float>() + k * W, gamma.data_ptr<float>() + k * W, scale, B, W,
+                     dh.data_ptr<float>() + k * B * W, dgamma.data_ptr<float>() + k * W,
+                     dbeta.data_ptr<float>() + k * W);
+    }
+    return {dh, dgamma, dbeta, torch::Tensor(), torch::Tensor()};
+  }
+};
+
+}  // namespace
+
+bool batch_norm_relu_dropout_supported(const torch::Tensor& h) {
+  return h.dim() == 3 && h.scalar_type() == torch::kFloat && h.device().is_cpu();
+}
+
+BatchNormReluDropout batch_norm_relu_dropout(const torch::Tensor& h, const torch::Tensor& gamma,
+                                             const torch::Tensor& beta, double p, double eps) {
+  if (!batch_norm_relu_dropout_supported(h)) {
+    throw Error("batch_norm_relu_dropout: expects a float32 CPU tensor [K, B, W]");
+  }
+  const int64_t K = h.size(0), W = h.size(2);
+  if (gamma.sizes() != torch::IntArrayRef{K, 1, W} || beta.sizes() != torch::IntArrayRef{K, 1, W} ||
+      gamma.scalar_type() != torch::kFloat || beta.scalar_type() != torch::kFloat) {
+    throw Error("batch_norm_relu_dropout: gamma and beta must be float32 [K, 1, W]");
+  }
+  if (!(p >= 0.0 && p < 1.0)) throw Error("batch_norm_relu_dropout: p must lie in [0, 1)");
+  if (h.size(1) < 1) throw Error("batch_norm_relu_dropout: empty batch");
+  const auto out = Node::apply(h, gamma, beta, p, eps);
+  return {out[0], out[1], out[2]};
+}
+
+}  // namespace cdm::nn
