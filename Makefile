@@ -34,8 +34,23 @@ test: build
 test-slow: build
 	@cd $(BUILD) && ctest -L slow --output-on-failure
 
+# The benchmarks, their JSON results and the Markdown table of the target ratios. The
+# PyTorch-Python peer (a measuring aid outside the project) joins the table when its script and
+# python3-torch are present.
+RESULTS ?= bench/results
+PEER ?= ../shared/peers/torch_py_updates.py
+BENCH_ARGS ?=
 bench: build
-	$(BUILD)/bin/cdm_bench
+	@mkdir -p $(RESULTS)
+	$(BUILD)/bin/cdm_bench --benchmark_out=$(RESULTS)/latest.json --benchmark_out_format=json $(BENCH_ARGS)
+	@rm -f $(RESULTS)/peer.txt
+	@if [ -f $(PEER) ] && /usr/bin/python3 -c 'import torch' 2>/dev/null; then \
+	  echo "peer: $(PEER) 17 6, 3 1"; \
+	  /usr/bin/python3 $(PEER) 17 6 > $(RESULTS)/peer.txt && /usr/bin/python3 $(PEER) 3 1 >> $(RESULTS)/peer.txt; \
+	fi
+	$(CDM) bench-report --results $(RESULTS)/latest.json \
+	  $$([ -f $(RESULTS)/peer.txt ] && echo --peer $(RESULTS)/peer.txt) --out $(RESULTS)/latest.md
+	@cat $(RESULTS)/latest.md
 
 clean:
 	rm -rf $(BUILD)

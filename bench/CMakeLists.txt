@@ -4,3 +4,9 @@ target_link_libraries(cdm_bench PRIVATE cdm_app benchmark::benchmark)
 cdm_warnings(cdm_bench)
 target_precompile_headers(cdm_bench PRIVATE <torch/torch.h> <benchmark/benchmark.h> <vector> <string>)
 cdm_link_allocator(cdm_bench)
+
+# The benchmarks as a smoke test of the fast suite: one short run of each, so they cannot rot.
+if(CDM_BUILD_TESTS)
+  add_test(NAME bench.smoke COMMAND cdm_bench --benchmark_min_time=0.001)
+  set_tests_properties(bench.smoke PROPERTIES LABELS "fast" TIMEOUT 600)
+endif()

@@ -35,9 +35,7 @@ agents::TrainConfig iteration_config(const std::string& env, bool contraction) {
 void run_iterations(benchmark::State& state, const std::string& env, bool contraction) {
   at::set_num_threads(1);
   agents::Agent agent(iteration_config(env, contraction), torch::kCPU);
-  // The first iteration is the random warm-up and the first model fit; the second trains the
-  // metric from scratch and runs the first policy rollouts.
-  agent.iterate();
+  // The first iteration holds the random warm-up and the first fit of every network.
   agent.iterate();
   for (auto _ : state) benchmark::DoNotOptimize(agent.iterate());
   state.counters["env_steps"] = static_cast<double>(agent.config().schedule.iteration_steps);

@@ -81,16 +81,6 @@ KeptMetrics truncate_metrics(const std::string& path, int64_t iteration) {
   return kept;
 }
 
-void write_text_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw Error(fmt::format("cannot write '{}'", tmp));
-    out << text;
-  }
-  fs::rename(tmp, path);
-}
-
 }  // namespace
 
 std::string checkpoint_path(const std::string& dir) { return (fs::path(dir) / "checkpoints" / "latest.pt").string(); }
@@ -102,6 +92,16 @@ agents::TrainConfig load_run_config(const std::string& dir) {
   config::load_file(c, path);
   config::validate_all(c);
   return c;
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw Error(fmt::format("cannot write '{}'", tmp));
+    out << text;
+  }
+  fs::rename(tmp, path);
 }
 
 RunSummary train_run(agents::TrainConfig config, const RunOptions& o) {

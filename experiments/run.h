@@ -16,6 +16,10 @@ namespace cdm::experiments {
 
 extern const char* const kMetricsHeader;
 
+// Writes `text` to `path` through a temporary file and a rename, so readers see the old or the new
+// file, never a part.
+void write_text_atomic(const std::string& path, const std::string& text);
+
 // How a run is started.
 struct RunOptions {
   std::string out_dir;   // run directory

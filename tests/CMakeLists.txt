@@ -24,3 +24,4 @@ add_test(NAME cli.unknown_env COMMAND cdm rollout --env nosuch --random 3)
 set_tests_properties(cli.unknown_env PROPERTIES LABELS "fast" WILL_FAIL TRUE)
 add_test(NAME cli.envs COMMAND cdm envs)
 set_tests_properties(cli.envs PROPERTIES LABELS "fast" PASS_REGULAR_EXPRESSION "pendulum")
+

@@ -1,0 +1,117 @@
+#include "experiments/bench_report.h"
+
+#include <istream>
+#include <regex>
+
+#include <fmt/format.h>
+
+#include "cdm/core/error.h"
+
+namespace cdm::experiments {
+namespace {
+
+double to_ms(double value, const std::string& unit) {
+  if (unit == "ns") return value * 1e-6;
+  if (unit == "us") return value * 1e-3;
+  if (unit == "ms") return value;
+  if (unit == "s") return value * 1e3;
+  throw InputError(fmt::format("benchmark results: unknown time unit '{}'", unit));
+}
+
+std::string context_value(const nlohmann::json& ctx, const char* key) {
+  if (!ctx.contains(key)) return "?";
+  const auto& v = ctx.at(key);
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
+struct Row {
+  std::string what, value, target;
+};
+
+}  // namespace
+
+std::vector<PeerTiming> parse_peer_output(std::istream& in) {
+  static const std::regex timing(R"(^(\w+) n=(\d+) m=(\d+)[^:]*: ([0-9.eE+-]+) ms/update\s*$)");
+  std::vector<PeerTiming> r;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find("ms/update") == std::string::npos) continue;
+    std::smatch m;
+    if (!std::regex_match(line, m, timing)) throw InputError(fmt::format("peer output: cannot read '{}'", line));
+    r.push_back({m[1], std::stoi(m[2]), std::stoi(m[3]), std::stod(m[4])});
+  }
+  return r;
+}
+
+std::map<std::string, BenchTiming> bench_timings(const nlohmann::json& results) {
+  if (!results.is_object() || !results.contains("benchmarks") || !results["benchmarks"].is_array()) {
+    throw InputError("benchmark results: no 'benchmarks' array (not Google Benchmark JSON output?)");
+  }
+  std::map<std::string, BenchTiming> r;
+  for (const auto& b : results["benchmarks"]) {
+    if (b.value("run_type", "iteration") != "iteration") continue;
+    if (!b.contains("name") || !b.contains("real_time") || !b.contains("time_unit")) {
+      throw InputError(fmt::format("benchmark results: entry without name, real_time or time_unit: {}", b.dump()));
+    }
+    BenchTiming t;
+    t.ms = to_ms(b["real_time"].get<double>(), b["time_unit"].get<std::string>());
+    t.items_per_second = b.value("items_per_second", 0.0);
+    r[b["name"].get<std::string>()] = t;
+  }
+  return r;
+}
+
+std::string bench_report_markdown(const nlohmann::json& results, const std::vector<PeerTiming>& peer) {
+  const auto t = bench_timings(results);
+  const auto& ctx = results.contains("context") ? results["context"] : nlohmann::json::object();
+  auto has = [&](const std::string& name) { return t.count(name) > 0; };
+  std::vector<Row> rows;
+
+  for (const char* env : {"pendulum", "half_cheetah"}) {
+    const std::string cdm = fmt::format("BM_CdmIteration/{}", env), mbpo = fmt::format("BM_MbpoIteration/{}", env);
+    if (has(cdm) && has(mbpo)) {
+      rows.push_back({fmt::format("CDM / MBPO-like iteration time, {}", env),
+                      fmt::format("{:.3f} ({:.0f} ms / {:.0f} ms)", t.at(cdm).ms / t.at(mbpo).ms, t.at(cdm).ms,
+                                  t.at(mbpo).ms),
+                      "≤ 1.15"});
+    }
+  }
+  for (const char* env : {"reacher", "half_cheetah", "walker2d"}) {
+    const std::string e = fmt::format("BM_EnvStep/{}", env), raw = fmt::format("BM_RawMjStep/{}", env);
+    if (has(e) && has(raw) && t.at(raw).items_per_second > 0) {
+      rows.push_back({fmt::format("env / raw mj_step steps per second, {}", env),
+                      fmt::format("{:.3f}", t.at(e).items_per_second / t.at(raw).items_per_second), "≥ 0.95"});
+    }
+  }
+  for (const auto& p : peer) {
+    std::string name, target;
+    if (p.what == "ensemble_update") {
+      name = fmt::format("BM_EnsembleUpdate/{}/{}", p.n, p.m);
+      target = "≥ 4";
+    } else if (p.what == "sac_update") {
+      name = fmt::format("BM_SacUpdate/n:{}/m:{}", p.n, p.m);
+      target = "≥ 2";
+    } else {
+      continue;
+    }
+    if (!has(name)) continue;
+    rows.push_back({fmt::format("PyTorch-Python peer / CDM, {} n={} m={}", p.what, p.n, p.m),
+                    fmt::format("{:.2f} ({:.2f} ms / {:.2f} ms)", p.ms / t.at(name).ms, p.ms, t.at(name).ms), target});
+  }
+
+  std::string md;
+  md += fmt::format("Machine: {} CPU(s) at {} MHz, load average {}; {}; allocator: {}; BLAS kernel: {}.\n\n",
+                    context_value(ctx, "num_cpus"), context_value(ctx, "mhz_per_cpu"),
+                    context_value(ctx, "load_avg"), context_value(ctx, "date"), context_value(ctx, "allocator"),
+                    context_value(ctx, "blas_kernel"));
+  md += "| ratio | measured | target |\n|---|---|---|\n";
+  for (const auto& r : rows) md += fmt::format("| {} | {} | {} |\n", r.what, r.value, r.target);
+  md += "\n| benchmark | time (ms) | items/s |\n|---|---|---|\n";
+  for (const auto& [name, v] : t) {
+    md += fmt::format("| {} | {:.4g} | {} |\n", name, v.ms,
+                      v.items_per_second > 0 ? fmt::format("{:.4g}", v.items_per_second) : "");
+  }
+  return md;
+}
+
+}  // namespace cdm::experiments
