@@ -36,7 +36,8 @@ test-slow: build
 
 # The benchmarks, their JSON results and the Markdown table of the target ratios. The
 # PyTorch-Python peer (a measuring aid outside the project) joins the table when its script and
-# python3-torch are present.
+# python3-torch are present; it runs at its fastest here, as the benchmarks do: one BLAS thread
+# and jemalloc without decay purging.
 RESULTS ?= bench/results
 PEER ?= ../shared/peers/torch_py_updates.py
 BENCH_ARGS ?=
@@ -46,7 +47,11 @@ bench: build
 	@rm -f $(RESULTS)/peer.txt
 	@if [ -f $(PEER) ] && /usr/bin/python3 -c 'import torch' 2>/dev/null; then \
 	  echo "peer: $(PEER) 17 6, 3 1"; \
-	  /usr/bin/python3 $(PEER) 17 6 > $(RESULTS)/peer.txt && /usr/bin/python3 $(PEER) 3 1 >> $(RESULTS)/peer.txt; \
+	  for sizes in "17 6" "3 1"; do \
+	    OPENBLAS_NUM_THREADS=1 MALLOC_CONF=dirty_decay_ms:-1,muzzy_decay_ms:-1 \
+	    LD_PRELOAD=$$(ls /usr/lib/x86_64-linux-gnu/libjemalloc.so.2 2>/dev/null) \
+	    /usr/bin/python3 $(PEER) $$sizes >> $(RESULTS)/peer.txt || exit 1; \
+	  done; \
 	fi
 	$(CDM) bench-report --results $(RESULTS)/latest.json \
 	  $$([ -f $(RESULTS)/peer.txt ] && echo --peer $(RESULTS)/peer.txt) --out $(RESULTS)/latest.md
