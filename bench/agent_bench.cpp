@@ -9,7 +9,6 @@
 #include <string>
 
 #include "cdm/agents/agent.h"
-#include "cdm/core/random.h"
 #include "experiments/presets.h"
 
 namespace {

@@ -46,7 +46,7 @@ struct IterationStats {
   double energy_ratio = 0.0;     // mean E_{t+1}/E_t (last metric update)
   double policy_loss = 0.0;      // mean SAC actor loss
   double q_loss = 0.0;           // mean SAC critic loss
-  double stability_loss = 0.0;   // mean β_stab-weighted stability term
+  double stability_loss = 0.0;   // β_stab-weighted stability term, averaged over all SAC updates
   double entropy_alpha = 0.0;    // entropy temperature α
   double beta_stab = 0.0;        // stability weight used in the iteration
   double metric_condition = 0.0; // mean condition number of M over a batch of real states

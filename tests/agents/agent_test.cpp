@@ -61,6 +61,19 @@ TEST(Agent, IterationsAdvanceCountersAndReportLosses) {
   EXPECT_LE(ev.mean, 0.0);
 }
 
+TEST(Agent, StabilityTermJoinsOnlyEveryKthUpdate) {
+  auto c = test::tiny_config();
+  c.schedule.stability_every = 1000;  // no SAC update of the fourth iteration has a count divisible by it
+  Agent agent(c, torch::kCPU);
+  for (int i = 0; i < 3; ++i) agent.iterate();
+  const int64_t before = agent.learner().updates();
+  const auto s = agent.iterate();
+  ASSERT_GT(agent.learner().updates(), before);
+  ASSERT_LT(agent.learner().updates(), 1000);
+  EXPECT_TRUE(std::isfinite(s.q_loss));
+  EXPECT_EQ(s.stability_loss, 0.0);  // with stability_every = 1 the same run gives > 0 (test above)
+}
+
 TEST(Agent, SacAlgoRunsWithoutModel) {
   Agent agent(test::tiny_config("cartpole_continuous", "sac"), torch::kCPU);
   for (int i = 0; i < 4; ++i) agent.iterate();
