@@ -4,14 +4,18 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
+#include <string>
+
 #include "cdm/contraction/displacement.h"
 #include "cdm/contraction/energy.h"
 #include "cdm/contraction/metric_learner.h"
+#include "cdm/contraction/stability.h"
 #include "cdm/core/random.h"
 #include "cdm/models/contraction_metric.h"
 #include "cdm/models/dynamics_ensemble.h"
 #include "cdm/models/ensemble_trainer.h"
 #include "cdm/models/gaussian_policy.h"
+#include "cdm/nn/mlp.h"
 
 namespace {
 
@@ -42,6 +46,7 @@ struct ContractionSetup {
   models::ContractionMetric metric{nullptr};
   contraction::Dynamics f;
   contraction::Controller pi;
+  contraction::Tangents tangents;  // the forward-mode passes, as the agent uses them
   torch::Tensor x, u;
 
   ContractionSetup(int64_t n, int64_t m) {
@@ -52,6 +57,11 @@ struct ContractionSetup {
     metric = models::ContractionMetric(n, models::ContractionMetricConfig{});
     f = [this](const torch::Tensor& a, const torch::Tensor& b) { return model->predict_members(a, b); };
     pi = [this](const torch::Tensor& a) { return policy->mean_action(a); };
+    tangents.f = [this](const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& da,
+                        const torch::Tensor& db) { return model->predict_members_tangent(a, b, da, db); };
+    tangents.controller = [this](const torch::Tensor& a, const torch::Tensor& da) {
+      return policy->mean_action_tangent(a, da);
+    };
     x = torch::randn({kBatch, n});
     u = torch::rand({kBatch, m}) * 2 - 1;
   }
@@ -65,22 +75,26 @@ void BM_MetricUpdate(benchmark::State& state) {
   ContractionSetup s(n, action_dim_for(n));
   contraction::MetricLearner learner(s.metric, models::OptimizerConfig{}, contraction::ContractionLossConfig{},
                                      contraction::DisplacementConfig{});
-  for (int i = 0; i < 3; ++i) learner.update(s.f, s.pi, s.x, s.u);
-  for (auto _ : state) benchmark::DoNotOptimize(learner.update(s.f, s.pi, s.x, s.u));
+  for (int i = 0; i < 3; ++i) learner.update(s.f, s.pi, s.x, s.u, s.tangents);
+  for (auto _ : state) benchmark::DoNotOptimize(learner.update(s.f, s.pi, s.x, s.u, s.tangents));
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_MetricUpdate)->Arg(3)->Arg(17)->Unit(benchmark::kMillisecond);
 
+// The energies of one batch; "jvp" runs the forward-mode passes, "jvp_double_backward" the
+// generic fallback for models without them.
 void BM_ContractionEnergy(benchmark::State& state, const char* form) {
   at::set_num_threads(1);
   const int64_t n = state.range(0);
   ContractionSetup s(n, action_dim_for(n));
   contraction::DisplacementConfig c;
-  c.form = form;
+  const bool double_backward = std::string(form) == "jvp_double_backward";
+  c.form = double_backward ? "jvp" : form;
+  const contraction::Tangents tangents = double_backward ? contraction::Tangents{} : s.tangents;
   auto run = [&] {
     torch::NoGradGuard g;
     const auto xi = contraction::sample_displacements(s.x, c.sigma);
-    const auto d = contraction::propagate(s.f, s.pi, s.x, s.u, xi, c, /*differentiable=*/false);
+    const auto d = contraction::propagate(s.f, s.pi, s.x, s.u, xi, c, /*differentiable=*/false, tangents);
     return contraction::energies(s.metric, s.x, d, c.reduce).next.sum().item<double>();
   };
   for (int i = 0; i < 3; ++i) run();
@@ -89,5 +103,32 @@ void BM_ContractionEnergy(benchmark::State& state, const char* form) {
 }
 BENCHMARK_CAPTURE(BM_ContractionEnergy, fd, "finite_difference")->Arg(3)->Arg(17)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ContractionEnergy, jvp, "jvp")->Arg(3)->Arg(17)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ContractionEnergy, jvp_double_backward, "jvp_double_backward")
+    ->Arg(3)
+    ->Arg(17)
+    ->Unit(benchmark::kMillisecond);
+
+// The policy's stability term on the default stability batch (64 states) with its backward pass into
+// the policy, as one SAC update adds it (model and metric frozen); "jvp" with the forward-mode passes.
+void BM_StabilityTerm(benchmark::State& state, bool forward_mode) {
+  at::set_num_threads(1);
+  const int64_t n = state.range(0);
+  ContractionSetup s(n, action_dim_for(n));
+  const contraction::DisplacementConfig disp;
+  const contraction::ContractionLossConfig loss;
+  const auto x = s.x.slice(0, 0, 64), u = s.u.slice(0, 0, 64);
+  auto run = [&] {
+    nn::FrozenParameters frozen(*s.model);
+    const auto term = contraction::policy_stability_term(s.metric, s.f, s.pi, x, u, disp, loss, 10.0,
+                                                           forward_mode ? s.tangents : contraction::Tangents{});
+    term.backward();
+    return term.item<double>();
+  };
+  for (int i = 0; i < 3; ++i) run();
+  for (auto _ : state) benchmark::DoNotOptimize(run());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK_CAPTURE(BM_StabilityTerm, jvp, true)->Arg(3)->Arg(17)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StabilityTerm, jvp_double_backward, false)->Arg(3)->Arg(17)->Unit(benchmark::kMillisecond);
 
 }  // namespace

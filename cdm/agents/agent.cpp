@@ -9,6 +9,7 @@
 
 #include "cdm/contraction/losses.h"
 #include "cdm/core/error.h"
+#include "cdm/nn/mlp.h"
 #include "envs/registry.h"
 
 namespace cdm::agents {
@@ -92,6 +93,18 @@ void Agent::collect_step(double& return_sum, int& episodes) {
   }
 }
 
+Agent::ClosedLoop Agent::closed_loop(models::GaussianPolicy& policy) {
+  ClosedLoop c;
+  c.f = [this](const torch::Tensor& x, const torch::Tensor& u) { return model_->predict_members(x, u); };
+  c.pi = [&policy](const torch::Tensor& x) { return policy->mean_action(x); };
+  c.tangents.f = [this](const torch::Tensor& x, const torch::Tensor& u, const torch::Tensor& dx,
+                        const torch::Tensor& du) { return model_->predict_members_tangent(x, u, dx, du); };
+  c.tangents.controller = [&policy](const torch::Tensor& x, const torch::Tensor& dx) {
+    return policy->mean_action_tangent(x, dx);
+  };
+  return c;
+}
+
 void Agent::sac_update(IterationStats& stats, int& count) {
   const int64_t B = config_.sac.batch_size;
   data::Batch batch;
@@ -114,12 +127,11 @@ void Agent::sac_update(IterationStats& stats, int& count) {
     const int64_t m = std::min<int64_t>(config_.schedule.stability_batch, batch.size());
     const auto act = batch.act.slice(0, 0, m);
     extra = [this, weight, beta, m, act](models::GaussianPolicy& policy, const torch::Tensor& obs) {
-      contraction::Dynamics f = [this](const torch::Tensor& x, const torch::Tensor& u) {
-        return model_->predict_members(x, u);
-      };
-      contraction::Controller pi = [&policy](const torch::Tensor& x) { return policy->mean_action(x); };
+      // The term trains the policy only: no gradient into the model.
+      nn::FrozenParameters frozen(*model_);
+      const auto [f, pi, tangents] = closed_loop(policy);
       return weight * contraction::policy_stability_term(metric_, f, pi, obs.slice(0, 0, m), act, config_.displacement,
-                                                         config_.contraction, beta);
+                                                         config_.contraction, beta, tangents);
     };
   }
   const auto s = sac_->update(batch, extra);
@@ -150,16 +162,12 @@ void Agent::train_model(IterationStats& stats) {
 }
 
 void Agent::train_metric(IterationStats& stats) {
-  contraction::Dynamics f = [this](const torch::Tensor& x, const torch::Tensor& u) {
-    return model_->predict_members(x, u);
-  };
-  auto& policy = sac_->policy();
-  contraction::Controller pi = [&policy](const torch::Tensor& x) { return policy->mean_action(x); };
+  const auto [f, pi, tangents] = closed_loop(sac_->policy());
   double sum = 0.0;
   const int updates = config_.schedule.metric_updates;
   for (int i = 0; i < updates; ++i) {
     const auto b = real_->sample(config_.schedule.batch_size, rng_, device_);
-    const auto s = metric_learner_->update(f, pi, b.obs, b.act);
+    const auto s = metric_learner_->update(f, pi, b.obs, b.act, tangents);
     sum += s.loss;
     stats.contraction_rate = s.diagnostics.contraction_rate;
     stats.energy_ratio = s.diagnostics.energy_ratio;

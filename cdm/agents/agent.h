@@ -90,6 +90,13 @@ class Agent {
   const data::ReplayBuffer& replay() const { return *real_; }
 
  private:
+  // The learned model closed by a policy's mean action, as the contraction terms see it.
+  struct ClosedLoop {
+    contraction::Dynamics f;
+    contraction::Controller pi;
+    contraction::Tangents tangents;
+  };
+  ClosedLoop closed_loop(models::GaussianPolicy& policy);
   bool model_based() const { return config_.algo == "cdm"; }
   bool stability_enabled() const;
   void collect_step(double& return_sum, int& episodes);

@@ -17,7 +17,7 @@ torch::Tensor sample_displacements(const torch::Tensor& x, double sigma) { retur
 
 Displacements propagate(const Dynamics& f, const Controller& controller, const torch::Tensor& x,
                         const torch::Tensor& act, const torch::Tensor& xi, const DisplacementConfig& c,
-                        bool differentiable) {
+                        bool differentiable, const Tangents& tangents) {
   const bool closed = c.loop == "closed";
   if (closed && !controller) throw Error("closed-loop displacements need a controller");
   Displacements d;
@@ -29,6 +29,14 @@ Displacements propagate(const Dynamics& f, const Controller& controller, const t
     const auto u1 = closed ? controller(xd) : act;
     d.next_state = f(x, u0);
     d.delta_next = f(xd, u1) - d.next_state;
+    return d;
+  }
+  if (tangents.f && (!closed || tangents.controller)) {
+    torch::AutoGradMode grad_mode(differentiable);
+    auto [u, du] = closed ? tangents.controller(x, xi) : std::pair{act, torch::zeros_like(act)};
+    auto [y, dy] = tangents.f(x, u, xi, du);
+    d.next_state = differentiable ? y : y.detach();
+    d.delta_next = differentiable ? dy : dy.detach();
     return d;
   }
   // Exact JVP: with y = f(x), g(v) = Jᵀv is linear in v, so ∂(g·ξ)/∂v = Jξ.

@@ -3,12 +3,14 @@
 //
 // For a state batch x [B, n] and displacements ξ [B, n]:
 //   finite_difference: δx' = f(x + ξ, u') − f(x, u)        (the paper's form)
-//   jvp:               δx' = ∂f/∂x·ξ + ∂f/∂u·(∂π/∂x·ξ)     (exact, by the double-backward trick)
+//   jvp:               δx' = ∂f/∂x·ξ + ∂f/∂u·(∂π/∂x·ξ)     (exact: forward mode where the model and the
+//                                                          controller provide it, else the double-backward trick)
 // with u' = π(x + ξ), u = π(x) (closed loop, default) or u' = u = the given action (open loop; the
 // ∂π/∂x term vanishes). f returns per-member predictions [K, B, n].
 
 #include <functional>
 #include <string>
+#include <utility>
 
 #include <torch/torch.h>
 
@@ -20,6 +22,17 @@ namespace cdm::contraction {
 using Dynamics = std::function<torch::Tensor(const torch::Tensor& obs, const torch::Tensor& act)>;
 // Deterministic controller: actions [B, m] of obs [B, n].
 using Controller = std::function<torch::Tensor(const torch::Tensor& obs)>;
+
+// Forward-mode versions: (value, directional derivative) of the dynamics at (x, u) along (dx, du),
+// ([K, B, n], [K, B, n]), and of the controller at x along dx ([B, m], [B, m]).
+using DynamicsTangent = std::function<std::pair<torch::Tensor, torch::Tensor>(
+    const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& d_obs, const torch::Tensor& d_act)>;
+using ControllerTangent =
+    std::function<std::pair<torch::Tensor, torch::Tensor>(const torch::Tensor& obs, const torch::Tensor& d_obs)>;
+struct Tangents {
+  DynamicsTangent f;               // empty: the JVP goes through double backward
+  ControllerTangent controller;    // needed with f for the closed loop
+};
 
 // DESIGN.md points 2-5.
 struct DisplacementConfig : config::Section {
@@ -42,9 +55,11 @@ torch::Tensor sample_displacements(const torch::Tensor& x, double sigma);
 
 // Propagates ξ through f. `controller` is used for the closed loop and ignored for the open loop
 // (where `act` is used). With `differentiable`, δx' and f(x, u) keep their graph to the parameters
-// of f and of the controller; otherwise they are detached.
+// of f and of the controller; otherwise they are detached. The JVP form uses `tangents` where they
+// cover the loop (two forward streams instead of a forward and two backward passes); the result is
+// the same.
 Displacements propagate(const Dynamics& f, const Controller& controller, const torch::Tensor& x,
                         const torch::Tensor& act, const torch::Tensor& xi, const DisplacementConfig& config,
-                        bool differentiable);
+                        bool differentiable, const Tangents& tangents = {});
 
 }  // namespace cdm::contraction

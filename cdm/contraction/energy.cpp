@@ -7,8 +7,7 @@ Energies energies(models::ContractionMetric& metric, const torch::Tensor& x, con
   Energies e;
   e.metric_now = metric->forward(x);
   e.now = models::quadratic_form(e.metric_now, d.xi);
-  e.metric_next = metric->forward(d.next_state);
-  const auto per_member = models::quadratic_form(e.metric_next, d.delta_next);  // [K, B]
+  const auto per_member = metric->energy(d.next_state, d.delta_next);  // [K, B]
   e.next = reduce == "max" ? std::get<0>(per_member.max(0)) : per_member.mean(0);
   return e;
 }

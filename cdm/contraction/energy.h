@@ -15,7 +15,6 @@ struct Energies {
   torch::Tensor now;          // [B], E_t
   torch::Tensor next;         // [B], E_{t+1} combined over members (mean or max)
   torch::Tensor metric_now;   // [B, n, n], M(x_t)
-  torch::Tensor metric_next;  // [K, B, n, n], M(x_{t+1})
 };
 
 // Evaluates the metric at x and at the members' next states and forms the energies.

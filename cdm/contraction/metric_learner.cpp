@@ -11,11 +11,11 @@ MetricLearner::MetricLearner(models::ContractionMetric metric, const models::Opt
       optimizer_(metric_->parameters(), torch::optim::AdamOptions(optimizer.lr).weight_decay(optimizer.weight_decay)) {}
 
 MetricUpdateStats MetricLearner::update(const Dynamics& f, const Controller& controller, const torch::Tensor& x,
-                                        const torch::Tensor& act) {
+                                        const torch::Tensor& act, const Tangents& tangents) {
   MetricUpdateStats s;
   s.beta = annealed_beta(loss_, updates_);
   const auto xi = sample_displacements(x, disp_.sigma);
-  const auto d = propagate(f, controller, x, act, xi, disp_, /*differentiable=*/false);
+  const auto d = propagate(f, controller, x, act, xi, disp_, /*differentiable=*/false, tangents);
   const auto e = energies(metric_, x, d, disp_.reduce);
   const auto l = metric_loss(e, loss_, s.beta);
   if (!metric_->config().fixed_identity) {

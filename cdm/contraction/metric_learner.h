@@ -28,8 +28,9 @@ class MetricLearner {
   MetricLearner(models::ContractionMetric metric, const models::OptimizerConfig& optimizer,
                 const ContractionLossConfig& loss, const DisplacementConfig& displacement);
   // One Adam step of L_metric on states x [B, n] with actions act [B, m] (used by the open loop).
+  // `tangents` as for propagate().
   MetricUpdateStats update(const Dynamics& f, const Controller& controller, const torch::Tensor& x,
-                           const torch::Tensor& act);
+                           const torch::Tensor& act, const Tangents& tangents = {});
   int64_t updates() const { return updates_; }
   void set_updates(int64_t n) { updates_ = n; }
   torch::optim::Adam& optimizer() { return optimizer_; }

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "cdm/core/error.h"
+#include "cdm/nn/mlp.h"
 
 namespace cdm::contraction {
 
@@ -44,24 +45,11 @@ void AdaptiveStabilityWeight::set_state(const State& s) {
 
 torch::Tensor policy_stability_term(models::ContractionMetric& metric, const Dynamics& f, const Controller& controller,
                                     const torch::Tensor& x, const torch::Tensor& act, const DisplacementConfig& disp,
-                                    const ContractionLossConfig& loss, double beta) {
+                                    const ContractionLossConfig& loss, double beta, const Tangents& tangents) {
   const auto xi = sample_displacements(x, disp.sigma);
-  const auto d = propagate(f, controller, x, act, xi, disp, /*differentiable=*/true);
-  std::vector<bool> saved;
-  for (auto& p : metric->parameters()) {
-    saved.push_back(p.requires_grad());
-    p.set_requires_grad(false);
-  }
-  Energies e;
-  try {
-    e = energies(metric, x, d, disp.reduce);
-  } catch (...) {
-    size_t i = 0;
-    for (auto& p : metric->parameters()) p.set_requires_grad(saved[i++]);
-    throw;
-  }
-  size_t i = 0;
-  for (auto& p : metric->parameters()) p.set_requires_grad(saved[i++]);
+  const auto d = propagate(f, controller, x, act, xi, disp, /*differentiable=*/true, tangents);
+  nn::FrozenParameters frozen(*metric);
+  const auto e = energies(metric, x, d, disp.reduce);
   return contraction_loss(e.now, e.next, loss.alpha, beta, loss.form);
 }
 

@@ -47,9 +47,10 @@ class AdaptiveStabilityWeight {
 
 // The contraction hinge of the (closed-loop) displacements at states x, differentiable in the
 // controller's and the model's parameters; the metric enters as a fixed weight (its parameters
-// receive no gradient). With the open loop the controller does not enter at all.
+// receive no gradient). With the open loop the controller does not enter at all. `tangents` as for
+// propagate().
 torch::Tensor policy_stability_term(models::ContractionMetric& metric, const Dynamics& f, const Controller& controller,
                                     const torch::Tensor& x, const torch::Tensor& act, const DisplacementConfig& disp,
-                                    const ContractionLossConfig& loss, double beta);
+                                    const ContractionLossConfig& loss, double beta, const Tangents& tangents = {});
 
 }  // namespace cdm::contraction

@@ -30,6 +30,8 @@ ContractionMetricImpl::ContractionMetricImpl(int64_t n, const ContractionMetricC
   c.validate();
   const auto idx = torch::tril_indices(n, n);
   tril_flat_ = idx[0] * n + idx[1];
+  tril_row_ = idx[0];
+  tril_col_ = idx[1];
   diag_mask_ = idx[0].eq(idx[1]);
   in_mean = register_buffer("in_mean", torch::zeros({n}));
   in_std = register_buffer("in_std", torch::ones({n}));
@@ -46,30 +48,51 @@ void ContractionMetricImpl::set_input_normalization(const torch::Tensor& mean, c
   in_std.copy_(std.clamp_min(1e-6));
 }
 
-torch::Tensor ContractionMetricImpl::factor(const torch::Tensor& x) {
+void ContractionMetricImpl::check_width(const torch::Tensor& x) const {
   if (x.size(-1) != n_) throw Error(fmt::format("ContractionMetric: state width {} != {}", x.size(-1), n_));
+}
+
+torch::Tensor ContractionMetricImpl::packed_factor(const torch::Tensor& x) {
+  const auto z = net_->forward((x - in_mean) / in_std);
+  if (tril_flat_.device() != z.device()) {
+    tril_flat_ = tril_flat_.to(z.device());
+    tril_row_ = tril_row_.to(z.device());
+    tril_col_ = tril_col_.to(z.device());
+    diag_mask_ = diag_mask_.to(z.device());
+  }
+  auto vals = torch::where(diag_mask_, torch::softplus(z) + config_.diag_offset, config_.offdiag_scale * torch::tanh(z));
+  if (config_.max_eigenvalue > 0) {
+    const double room = config_.max_eigenvalue - config_.epsilon;
+    const auto fro2 = vals.square().sum(-1, /*keepdim=*/true);
+    vals = vals * torch::sqrt(room / fro2).clamp_max(1.0);
+  }
+  return vals;
+}
+
+torch::Tensor ContractionMetricImpl::factor(const torch::Tensor& x) {
+  check_width(x);
   const auto batch_shape = x.sizes().slice(0, x.dim() - 1).vec();
   auto full_shape = batch_shape;
   full_shape.push_back(n_);
   full_shape.push_back(n_);
   if (config_.fixed_identity) return torch::eye(n_, x.options()).expand(full_shape);
-  const auto z = net_->forward((x - in_mean) / in_std);
-  if (tril_flat_.device() != z.device()) {
-    tril_flat_ = tril_flat_.to(z.device());
-    diag_mask_ = diag_mask_.to(z.device());
-  }
-  const auto vals = torch::where(diag_mask_, torch::softplus(z) + config_.diag_offset,
-                                 config_.offdiag_scale * torch::tanh(z));
-  auto flat = torch::zeros({z.numel() / z.size(-1), n_ * n_}, z.options());
+  const auto vals = packed_factor(x);
+  auto flat = torch::zeros({vals.numel() / vals.size(-1), n_ * n_}, vals.options());
   flat = flat.index_copy(1, tril_flat_, vals.reshape({-1, vals.size(-1)}));
-  auto L = flat.view(full_shape);
-  if (config_.max_eigenvalue > 0) {
-    const double room = config_.max_eigenvalue - config_.epsilon;
-    const auto fro2 = vals.square().sum(-1);
-    const auto s = torch::sqrt(room / fro2).clamp_max(1.0);
-    L = L * s.unsqueeze(-1).unsqueeze(-1);
-  }
-  return L;
+  return flat.view(full_shape);
+}
+
+torch::Tensor ContractionMetricImpl::energy(const torch::Tensor& x, const torch::Tensor& xi) {
+  check_width(x);
+  if (xi.sizes() != x.sizes()) throw Error("ContractionMetric: displacements must have the shape of the states");
+  const auto norm2 = xi.square().sum(-1);
+  if (config_.fixed_identity) return norm2;
+  // (Lᵀξ)_j = Σ_{i ≥ j} L_ij ξ_i over the packed entries of L.
+  const auto vals = packed_factor(x);
+  const auto terms = vals * xi.index_select(-1, tril_row_);
+  auto shape = xi.sizes().vec();
+  const auto lt_xi = torch::zeros(shape, xi.options()).index_add(-1, tril_col_, terms);
+  return lt_xi.square().sum(-1) + config_.epsilon * norm2;
 }
 
 torch::Tensor ContractionMetricImpl::forward(const torch::Tensor& x) {

@@ -42,6 +42,9 @@ class ContractionMetricImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
   // The factor L(x), [.., n, n] (identity for fixed_identity).
   torch::Tensor factor(const torch::Tensor& x);
+  // The energy ξᵀM(x)ξ = ‖L(x)ᵀξ‖² + ε‖ξ‖² of displacements xi at states x ([.., n] each) → [..],
+  // without forming M.
+  torch::Tensor energy(const torch::Tensor& x, const torch::Tensor& xi);
   // Eigenvalue summary of M(x) (no gradient).
   MetricSpectrum spectrum(const torch::Tensor& x);
   // Sets the input normalisation x ↦ (x − mean)/std used before the network.
@@ -55,7 +58,12 @@ class ContractionMetricImpl : public torch::nn::Module {
   int64_t n_;
   ContractionMetricConfig config_;
   torch::nn::Sequential net_{nullptr};
-  torch::Tensor tril_flat_, diag_mask_;  // positions of the n(n+1)/2 entries in the flattened L
+  // The n(n+1)/2 entries of L below and on the diagonal (row-major), scaled by the spectrum bound.
+  torch::Tensor packed_factor(const torch::Tensor& x);
+  void check_width(const torch::Tensor& x) const;
+
+  // Positions of the packed entries: in the flattened L, their rows and columns, the diagonal ones.
+  torch::Tensor tril_flat_, tril_row_, tril_col_, diag_mask_;
 };
 TORCH_MODULE(ContractionMetric);
 

@@ -105,6 +105,36 @@ torch::Tensor DynamicsEnsembleImpl::predict_members(const torch::Tensor& obs, co
   return (obs.dim() == 2 ? obs.unsqueeze(0) : obs) + delta;
 }
 
+std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::predict_members_tangent(const torch::Tensor& obs,
+                                                                                     const torch::Tensor& act,
+                                                                                     const torch::Tensor& d_obs,
+                                                                                     const torch::Tensor& d_act) {
+  if (is_training()) throw Error("DynamicsEnsemble: the forward-mode pass needs evaluation mode");
+  if (d_obs.sizes() != obs.sizes() || d_act.sizes() != act.sizes()) {
+    throw Error("DynamicsEnsemble: tangents must have the shapes of obs and act");
+  }
+  const int64_t K = config_.members;
+  auto h = normalize_input(obs, act);
+  auto dh = torch::cat({d_obs, d_act}, -1) / in_std;
+  if (h.dim() == 2) h = h.unsqueeze(0).expand({K, -1, -1});
+  for (size_t i = 0; i < hidden_.size(); ++i) {
+    const auto& w = hidden_[i]->weight;
+    h = torch::baddbmm(hidden_[i]->bias, h, w);
+    dh = dh.dim() == 2 ? torch::matmul(dh, w) : torch::bmm(dh, w);
+    if (config_.batch_norm) {
+      const auto scale = bn_gamma_[i] * torch::rsqrt(bn_var_[i] + kBnEps);
+      h = torch::addcmul(bn_beta_[i] - bn_mean_[i] * scale, h, scale);
+      dh = dh * scale;
+    }
+    h = torch::relu(h);
+    dh = at::threshold_backward(dh, h, 0);
+  }
+  const auto delta = torch::addcmul(out_mean, out_->forward(h), out_std);
+  const auto d_delta = torch::bmm(dh, out_->weight) * out_std;
+  const auto next = (obs.dim() == 2 ? obs.unsqueeze(0) : obs) + delta;
+  return {next, d_delta + (d_obs.dim() == 2 ? d_obs.unsqueeze(0) : d_obs)};
+}
+
 torch::Tensor DynamicsEnsembleImpl::weights() const {
   return torch::softmax(logits_, 0);
 }

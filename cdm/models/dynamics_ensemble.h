@@ -7,6 +7,7 @@
 // combine the members' predictions.
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <torch/torch.h>
@@ -36,6 +37,12 @@ class DynamicsEnsembleImpl : public torch::nn::Module {
   torch::Tensor forward_normalized(const torch::Tensor& input);
   // Per-member next states [K, B, n] from raw obs and actions ([B, ·] shared by the members, or [K, B, ·]).
   torch::Tensor predict_members(const torch::Tensor& obs, const torch::Tensor& act);
+  // Forward mode (evaluation mode only): the per-member next states [K, B, n] and their directional
+  // derivatives ∂f/∂x·d_obs + ∂f/∂u·d_act [K, B, n], in one pass of two streams. Shapes as for
+  // predict_members; the tangents have the shapes of obs and act. Differentiable by autograd.
+  std::pair<torch::Tensor, torch::Tensor> predict_members_tangent(const torch::Tensor& obs, const torch::Tensor& act,
+                                                                  const torch::Tensor& d_obs,
+                                                                  const torch::Tensor& d_act);
   // Weighted mean of the members' next states, [B, n].
   torch::Tensor predict_mean(const torch::Tensor& obs, const torch::Tensor& act);
   // Next states for model rollouts, [B, n]: a uniformly random member per row (drawn from LibTorch's

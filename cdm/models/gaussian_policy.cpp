@@ -55,4 +55,13 @@ torch::Tensor GaussianPolicyImpl::mean_action(const torch::Tensor& obs) {
   return torch::addcmul(center, scale, torch::tanh(distribution(obs).first));
 }
 
+std::pair<torch::Tensor, torch::Tensor> GaussianPolicyImpl::mean_action_tangent(const torch::Tensor& obs,
+                                                                                const torch::Tensor& d_obs) {
+  const auto [out, d_out] = nn::mlp_forward_tangent(net_, obs, d_obs);
+  const int64_t m = options_.act_dim;
+  const auto t = torch::tanh(out.narrow(-1, 0, m));
+  const auto d_mean = d_out.narrow(-1, 0, m);
+  return {torch::addcmul(center, scale, t), scale * (1 - t.square()) * d_mean};
+}
+
 }  // namespace cdm::models

@@ -37,6 +37,10 @@ class GaussianPolicyImpl : public torch::nn::Module {
   // The deterministic (mean) action c + s·tanh(mean).
   torch::Tensor mean_action(const torch::Tensor& obs);
 
+  // Forward mode: the mean action at obs [B, n] and its directional derivative along d_obs [B, n], [B, m]
+  // each. Differentiable by autograd.
+  std::pair<torch::Tensor, torch::Tensor> mean_action_tangent(const torch::Tensor& obs, const torch::Tensor& d_obs);
+
   // log-density of a = c + s·tanh(u) for u = mean + std·ε:
   // Σ_j [log N(ε_j) − log std_j − log s_j − log(1 − tanh²(u_j))], the last term in the stable form
   // 2(log 2 − u − softplus(−2u)).

@@ -26,6 +26,23 @@ torch::nn::Sequential make_mlp(const MlpShape& shape) {
   return seq;
 }
 
+std::pair<torch::Tensor, torch::Tensor> mlp_forward_tangent(const torch::nn::Sequential& mlp, const torch::Tensor& x,
+                                                            const torch::Tensor& dx) {
+  auto h = x, dh = dx;
+  for (const auto& child : mlp->children()) {
+    if (const auto* lin = child->as<torch::nn::Linear>()) {
+      h = torch::linear(h, lin->weight, lin->bias);
+      dh = torch::linear(dh, lin->weight);
+    } else if (child->as<torch::nn::ReLU>() != nullptr) {
+      h = torch::relu(h);
+      dh = at::threshold_backward(dh, h, 0);
+    } else {
+      throw Error("mlp_forward_tangent: only Linear and ReLU layers are supported");
+    }
+  }
+  return {h, dh};
+}
+
 void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to) {
   torch::NoGradGuard no_grad;
   const auto src = from.parameters(), dst = to.parameters();
@@ -41,6 +58,17 @@ void polyak_update(const torch::nn::Module& source, torch::nn::Module& target, d
   const auto src = source.parameters(), dst = target.parameters();
   if (src.size() != dst.size()) throw Error("polyak_update: modules differ in their parameters");
   for (size_t i = 0; i < src.size(); ++i) dst[i].lerp_(src[i], tau);
+}
+
+FrozenParameters::FrozenParameters(const torch::nn::Module& m) : params_(m.parameters()) {
+  for (auto& p : params_) {
+    saved_.push_back(p.requires_grad());
+    p.set_requires_grad(false);
+  }
+}
+
+FrozenParameters::~FrozenParameters() {
+  for (size_t i = 0; i < params_.size(); ++i) params_[i].set_requires_grad(saved_[i]);
 }
 
 int64_t parameter_count(const torch::nn::Module& m) {

@@ -1,6 +1,7 @@
 #pragma once
 // The one MLP builder: Linear layers with ReLU between them, Xavier-uniform weights, zero biases.
 
+#include <utility>
 #include <vector>
 
 #include <torch/torch.h>
@@ -17,11 +18,30 @@ struct MlpShape {
 // Builds in → hidden… → out as a Sequential.
 torch::nn::Sequential make_mlp(const MlpShape& shape);
 
+// Forward-mode pass: the MLP's output at x [B, in] and its directional derivative along dx [B, in]
+// (J(x)·dx per row), in two streams through the same layers. Differentiable by autograd.
+std::pair<torch::Tensor, torch::Tensor> mlp_forward_tangent(const torch::nn::Sequential& mlp, const torch::Tensor& x,
+                                                            const torch::Tensor& dx);
+
 // Copies every parameter and buffer of `from` into `to` (same architecture).
 void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to);
 
 // target ← (1 − tau)·target + tau·source over the parameters (Polyak averaging).
 void polyak_update(const torch::nn::Module& source, torch::nn::Module& target, double tau);
+
+// Switches off requires_grad on every parameter of a module for its lifetime and restores the
+// previous flags afterwards: operations recorded meanwhile send no gradient to the module.
+class FrozenParameters {
+ public:
+  explicit FrozenParameters(const torch::nn::Module& m);
+  ~FrozenParameters();
+  FrozenParameters(const FrozenParameters&) = delete;
+  FrozenParameters& operator=(const FrozenParameters&) = delete;
+
+ private:
+  std::vector<torch::Tensor> params_;
+  std::vector<bool> saved_;
+};
 
 // Total number of scalar parameters.
 int64_t parameter_count(const torch::nn::Module& m);

@@ -77,6 +77,54 @@ TEST(Displacement, JvpEqualsFiniteDifferencesInDoubleAsSigmaShrinks) {
   }
 }
 
+TEST(Displacement, ForwardModeTangentsEqualTheDoubleBackwardJvp) {
+  seed_torch(2);
+  models::DynamicsEnsemble model(4, 2, models::DynamicsEnsembleConfig{});
+  models::GaussianPolicy policy(models::GaussianPolicyOptions{4, 2, {32, 32}});
+  model->to(torch::kDouble);
+  policy->to(torch::kDouble);
+  model->eval();
+  Dynamics f = [&](const torch::Tensor& x, const torch::Tensor& u) { return model->predict_members(x, u); };
+  Controller pi = [&](const torch::Tensor& x) { return policy->mean_action(x); };
+  Tangents tangents;
+  tangents.f = [&](const torch::Tensor& x, const torch::Tensor& u, const torch::Tensor& dx, const torch::Tensor& du) {
+    return model->predict_members_tangent(x, u, dx, du);
+  };
+  tangents.controller = [&](const torch::Tensor& x, const torch::Tensor& dx) {
+    return policy->mean_action_tangent(x, dx);
+  };
+  const auto x = torch::randn({32, 4}, torch::kDouble);
+  const auto u = torch::rand({32, 2}, torch::kDouble) * 2 - 1;
+  const auto xi = torch::randn({32, 4}, torch::kDouble) * 0.01;
+  auto policy_grads = [&](const Displacements& d) {
+    for (auto& p : policy->parameters()) p.mutable_grad() = torch::Tensor();
+    (d.delta_next.square().sum() + d.next_state.sin().sum()).backward();
+    std::vector<torch::Tensor> g;
+    for (const auto& p : policy->parameters()) g.push_back(p.grad().clone());
+    return g;
+  };
+  for (const std::string loop : {"open", "closed"}) {
+    const auto c = disp("jvp", loop);
+    const auto fwd = propagate(f, pi, x, u, xi, c, false, tangents);
+    const auto dbl = propagate(f, pi, x, u, xi, c, false);
+    EXPECT_FALSE(fwd.delta_next.requires_grad());
+    EXPECT_TRUE(torch::allclose(fwd.next_state, dbl.next_state, 0, 1e-12)) << loop;
+    EXPECT_LT((fwd.delta_next - dbl.delta_next).abs().max().item<double>(), 1e-12) << loop;
+    if (loop == "closed") {
+      // The same gradients into the policy.
+      const auto g1 = policy_grads(propagate(f, pi, x, u, xi, c, true, tangents));
+      const auto g2 = policy_grads(propagate(f, pi, x, u, xi, c, true));
+      for (size_t i = 0; i < g1.size(); ++i) EXPECT_TRUE(torch::allclose(g1[i], g2[i], 1e-9, 1e-12)) << i;
+    }
+  }
+  // Without the controller's tangent the closed loop falls back to double backward.
+  Tangents model_only;
+  model_only.f = tangents.f;
+  const auto c = disp("jvp", "closed");
+  EXPECT_TRUE(torch::allclose(propagate(f, pi, x, u, xi, c, false, model_only).delta_next,
+                              propagate(f, pi, x, u, xi, c, false).delta_next, 0, 1e-12));
+}
+
 TEST(Displacement, Float32FiniteDifferenceErrorIsMeasured) {
   seed_torch(1);
   models::DynamicsEnsemble model(6, 2, models::DynamicsEnsembleConfig{});

@@ -97,6 +97,34 @@ TEST(ContractionMetric, GradientsMatchFiniteDifferences) {
   EXPECT_LT(test::max_gradient_error(f, inputs), 1e-6);
 }
 
+TEST(ContractionMetric, EnergyIsTheQuadraticFormWithoutFormingM) {
+  seed_torch(6);
+  for (const double bound : {0.0, 0.5}) {
+    ContractionMetricConfig c;
+    c.max_eigenvalue = bound;
+    ContractionMetric metric(5, c);
+    metric->to(torch::kDouble);
+    const auto x = torch::randn({3, 7, 5}, torch::kDouble) * 3, xi = torch::randn({3, 7, 5}, torch::kDouble);
+    const auto e = metric->energy(x, xi);
+    EXPECT_EQ(e.sizes(), (std::vector<int64_t>{3, 7}));
+    EXPECT_TRUE(torch::allclose(e, models::quadratic_form(metric->forward(x), xi), 1e-12, 1e-14)) << bound;
+    // The same gradients as the quadratic form.
+    auto grads = [&](const torch::Tensor& value) {
+      return torch::autograd::grad({value}, metric->parameters());
+    };
+    const auto g1 = grads(metric->energy(x, xi).sum());
+    const auto g2 = grads(models::quadratic_form(metric->forward(x), xi).sum());
+    for (size_t i = 0; i < g1.size(); ++i) EXPECT_TRUE(torch::allclose(g1[i], g2[i], 1e-10, 1e-12)) << i;
+  }
+  ContractionMetricConfig id;
+  id.fixed_identity = true;
+  ContractionMetric identity(3, id);
+  const auto xi = torch::randn({4, 3});
+  EXPECT_TRUE(torch::allclose(identity->energy(torch::randn({4, 3}), xi), xi.square().sum(-1)));
+  EXPECT_THROW(identity->energy(torch::randn({4, 3}), torch::randn({4, 2})), cdm::Error);
+  EXPECT_THROW(identity->energy(torch::randn({4, 2}), torch::randn({4, 2})), cdm::Error);
+}
+
 TEST(ContractionMetric, FixedIdentityAblation) {
   ContractionMetricConfig c;
   c.fixed_identity = true;

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include "cdm/core/error.h"
 #include "cdm/core/random.h"
 #include "cdm/models/dynamics_ensemble.h"
 #include "cdm/models/ensemble_trainer.h"
 #include "envs/pendulum.h"
 #include "tests/support/env_transitions.h"
+#include "tests/support/gradcheck.h"
 
 using namespace cdm;
 using models::DynamicsEnsemble;
@@ -83,6 +85,51 @@ TEST(DynamicsEnsemble, FusedTrainingPathEqualsThePlainOperations) {
   for (const auto& b : fused->named_buffers()) {
     EXPECT_TRUE(torch::allclose(b.value().to(torch::kDouble), buffers64[b.key()], 1e-4, 1e-5)) << b.key();
   }
+}
+
+TEST(DynamicsEnsemble, TangentPassIsTheJacobianVectorProduct) {
+  seed_torch(4);
+  DynamicsEnsembleConfig c;
+  c.hidden = 32;
+  DynamicsEnsemble model(4, 2, c);
+  model->to(torch::kDouble);
+  {
+    // Non-trivial normalisers and batch-norm statistics.
+    torch::NoGradGuard g;
+    model->in_std.uniform_(0.5, 2.0);
+    model->out_std.uniform_(0.5, 2.0);
+    for (auto& item : model->named_buffers()) {
+      const auto& name = item.key();
+      auto& b = item.value();
+      if (name.find("running_var") != std::string::npos) b.uniform_(0.5, 2.0);
+      if (name.find("running_mean") != std::string::npos) b.normal_(0.0, 0.3);
+    }
+  }
+  EXPECT_THROW(model->predict_members_tangent(torch::randn({3, 4}), torch::randn({3, 2}), torch::randn({3, 4}),
+                                              torch::randn({3, 2})),
+               cdm::Error);  // training mode
+  model->eval();
+  const auto opts = torch::TensorOptions().dtype(torch::kDouble);
+  for (const bool shared : {true, false}) {
+    const std::vector<int64_t> lead = shared ? std::vector<int64_t>{8} : std::vector<int64_t>{c.members, 8};
+    auto with = [&](int64_t w) {
+      auto s = lead;
+      s.push_back(w);
+      return s;
+    };
+    const auto x = torch::randn(with(4), opts), u = torch::randn(with(2), opts);
+    const auto dx = torch::randn(with(4), opts), du = torch::randn(with(2), opts);
+    const auto [next, d_next] = model->predict_members_tangent(x, u, dx, du);
+    EXPECT_TRUE(torch::allclose(next, model->predict_members(x, u), 0, 1e-12)) << shared;
+    const auto xu = torch::cat({x, u}, -1), dxu = torch::cat({dx, du}, -1);
+    const auto ref = test::reference_jvp(
+        [&](const torch::Tensor& a) { return model->predict_members(a.narrow(-1, 0, 4), a.narrow(-1, 4, 2)); }, xu,
+        dxu);
+    EXPECT_LT((d_next - ref).abs().max().item<double>(), 1e-10) << shared;
+  }
+  EXPECT_THROW(model->predict_members_tangent(torch::randn({3, 4}, opts), torch::randn({3, 2}, opts),
+                                              torch::randn({2, 4}, opts), torch::randn({3, 2}, opts)),
+               cdm::Error);
 }
 
 TEST(DynamicsEnsemble, FitsPendulumAndIsUncertainOffTheData) {

@@ -7,6 +7,7 @@
 #include "cdm/nn/batch_norm_relu_dropout.h"
 #include "cdm/nn/ensemble_linear.h"
 #include "cdm/nn/mlp.h"
+#include "tests/support/gradcheck.h"
 
 using namespace cdm;
 
@@ -38,6 +39,38 @@ TEST(Mlp, ShapesAndInitialisation) {
   EXPECT_EQ(mlp->forward(torch::randn({10, 5})).sizes(), (std::vector<int64_t>{10, 2}));
   EXPECT_EQ(nn::parameter_count(*mlp), 5 * 16 + 16 + 16 * 8 + 8 + 8 * 2 + 2);
   EXPECT_THROW(nn::make_mlp({0, {4}, 1}), cdm::Error);
+}
+
+TEST(Mlp, ForwardTangentIsTheJacobianVectorProduct) {
+  seed_torch(3);
+  auto mlp = nn::make_mlp({5, {16, 8}, 3});
+  mlp->to(torch::kDouble);
+  const auto x = torch::randn({20, 5}, torch::kDouble), dx = torch::randn({20, 5}, torch::kDouble);
+  const auto [y, dy] = nn::mlp_forward_tangent(mlp, x, dx);
+  EXPECT_TRUE(torch::allclose(y, mlp->forward(x), 0, 1e-14));
+  const auto ref = test::reference_jvp([&](const torch::Tensor& a) { return mlp->forward(a); }, x, dx);
+  EXPECT_LT((dy - ref).abs().max().item<double>(), 1e-12);
+  // Differentiable: a loss of the tangent reaches the weights.
+  dy.square().sum().backward();
+  EXPECT_GT(mlp->parameters()[0].grad().abs().sum().item<double>(), 0.0);
+
+  torch::nn::Sequential with_tanh(torch::nn::Linear(2, 2), torch::nn::Tanh());
+  EXPECT_THROW(nn::mlp_forward_tangent(with_tanh, torch::randn({1, 2}), torch::randn({1, 2})), cdm::Error);
+}
+
+TEST(Mlp, FrozenParametersSendNoGradientAndRestoreTheFlags) {
+  auto mlp = nn::make_mlp({3, {4}, 1});
+  mlp->parameters()[1].set_requires_grad(false);
+  const auto x = torch::randn({6, 3});
+  torch::Tensor out;
+  {
+    nn::FrozenParameters frozen(*mlp);
+    for (const auto& p : mlp->parameters()) EXPECT_FALSE(p.requires_grad());
+    out = mlp->forward(x).sum();
+  }
+  EXPECT_FALSE(out.requires_grad());
+  const auto params = mlp->parameters();
+  for (size_t i = 0; i < params.size(); ++i) EXPECT_EQ(params[i].requires_grad(), i != 1) << i;
 }
 
 TEST(Mlp, PolyakMovesTargetByTau) {

@@ -35,4 +35,15 @@ inline double max_gradient_error(const std::function<torch::Tensor()>& f, std::v
   return worst;
 }
 
+// Reference directional derivative J(x)·dx of out = fn(x) by the double-backward trick (autograd only).
+inline torch::Tensor reference_jvp(const std::function<torch::Tensor(const torch::Tensor&)>& fn, const torch::Tensor& x,
+                                   const torch::Tensor& dx) {
+  torch::AutoGradMode grad_mode(true);
+  const auto xg = x.detach().requires_grad_(true);
+  const auto y = fn(xg);
+  const auto v = torch::zeros_like(y).requires_grad_(true);
+  const auto g = torch::autograd::grad({y}, {xg}, {v}, /*retain_graph=*/true, /*create_graph=*/true)[0];
+  return torch::autograd::grad({g}, {v}, {dx})[0];
+}
+
 }  // namespace cdm::test
