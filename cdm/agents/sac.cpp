@@ -350,10 +350,7 @@ torch::Tensor SacLearner::act(const torch::Tensor& obs, bool deterministic) {
 }
 
 void SacLearner::act(const double* obs, double* action, bool deterministic) {
-  torch::NoGradGuard no_grad;
-  const auto o = torch::from_blob(const_cast<double*>(obs), {1, obs_dim_}, torch::kDouble).to(device_, torch::kFloat);
-  const auto a = act(o, deterministic).to(torch::kCPU, torch::kDouble).contiguous();
-  std::copy_n(a.data_ptr<double>(), act_dim_, action);
+  policy_->act_into(obs, action, deterministic);
 }
 
 std::vector<double> SacLearner::act(const std::vector<double>& obs, bool deterministic) {

@@ -1,5 +1,6 @@
 #include "cdm/models/gaussian_policy.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cdm/core/error.h"
@@ -53,6 +54,36 @@ PolicySample GaussianPolicyImpl::sample(const torch::Tensor& obs) {
 
 torch::Tensor GaussianPolicyImpl::mean_action(const torch::Tensor& obs) {
   return torch::addcmul(center, scale, torch::tanh(distribution(obs).first));
+}
+
+void GaussianPolicyImpl::act_into(const double* obs, double* action, bool deterministic) {
+  torch::NoGradGuard no_grad;
+  const int64_t n = options_.obs_dim, m = options_.act_dim;
+  const auto& weight = net_->parameters().front();
+  if (weight.device().is_cpu() && weight.scalar_type() == torch::kFloat) {
+    if (!obs_row_.defined()) {
+      obs_row_ = torch::empty({1, n}, weight.options());
+      eps_row_ = torch::empty({m}, weight.options());
+    }
+    float* o = obs_row_.data_ptr<float>();
+    for (int64_t j = 0; j < n; ++j) o[j] = static_cast<float>(obs[j]);
+    const float* out = workspace_.forward(net_, obs_row_).data_ptr<float>();
+    const float* eps = deterministic ? nullptr : eps_row_.normal_().data_ptr<float>();
+    const float* s = scale.data_ptr<float>();
+    const float* c = center.data_ptr<float>();
+    for (int64_t j = 0; j < m; ++j) {
+      float u = out[j];
+      if (!deterministic) {
+        const double log_std = std::clamp(static_cast<double>(out[m + j]), options_.log_std_min, options_.log_std_max);
+        u += static_cast<float>(std::exp(log_std)) * eps[j];
+      }
+      action[j] = static_cast<double>(c[j] + s[j] * std::tanh(u));
+    }
+    return;
+  }
+  const auto o = torch::from_blob(const_cast<double*>(obs), {1, n}, torch::kDouble).to(weight.options());
+  const auto a = (deterministic ? mean_action(o) : sample(o).action).to(torch::kCPU, torch::kDouble).contiguous();
+  std::copy_n(a.data_ptr<double>(), m, action);
 }
 
 std::pair<torch::Tensor, torch::Tensor> GaussianPolicyImpl::mean_action_tangent(const torch::Tensor& obs,

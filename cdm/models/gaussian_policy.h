@@ -6,6 +6,8 @@
 
 #include <torch/torch.h>
 
+#include "cdm/nn/mlp.h"
+
 namespace cdm::models {
 
 // Architecture and action box of a policy (paper Section 7.1.3: 2 × 256 ReLU).
@@ -37,6 +39,11 @@ class GaussianPolicyImpl : public torch::nn::Module {
   // The deterministic (mean) action c + s·tanh(mean).
   torch::Tensor mean_action(const torch::Tensor& obs);
 
+  // One action for one observation (obs_dim doubles) into `action` (act_dim doubles): the mean action,
+  // or a sample drawn from LibTorch's generator. On CPU float parameters it reuses its buffers, so
+  // that no tensor buffer is allocated per call after the first.
+  void act_into(const double* obs, double* action, bool deterministic);
+
   // Forward mode: the mean action at obs [B, n] and its directional derivative along d_obs [B, n], [B, m]
   // each. Differentiable by autograd.
   std::pair<torch::Tensor, torch::Tensor> mean_action_tangent(const torch::Tensor& obs, const torch::Tensor& d_obs);
@@ -53,6 +60,8 @@ class GaussianPolicyImpl : public torch::nn::Module {
  private:
   GaussianPolicyOptions options_;
   torch::nn::Sequential net_{nullptr};
+  nn::MlpWorkspace workspace_;    // act_into()
+  torch::Tensor obs_row_, eps_row_;
 };
 TORCH_MODULE(GaussianPolicy);
 

@@ -43,6 +43,31 @@ std::pair<torch::Tensor, torch::Tensor> mlp_forward_tangent(const torch::nn::Seq
   return {h, dh};
 }
 
+const torch::Tensor& MlpWorkspace::forward(const torch::nn::Sequential& mlp, const torch::Tensor& x) {
+  if (torch::GradMode::is_enabled()) throw Error("MlpWorkspace: the workspace pass is not differentiable");
+  const torch::Tensor* h = &x;
+  size_t layer = 0;
+  for (const auto& child : mlp->children()) {
+    if (const auto* lin = child->as<torch::nn::Linear>()) {
+      if (outputs_.size() <= layer) outputs_.emplace_back();
+      auto& out = outputs_[layer++];
+      const int64_t rows = h->size(0), width = lin->weight.size(0);
+      if (!out.defined() || out.size(0) != rows || out.size(1) != width || out.scalar_type() != h->scalar_type() ||
+          out.device() != h->device()) {
+        out = torch::empty({rows, width}, h->options());
+      }
+      torch::addmm_out(out, lin->bias, *h, lin->weight.t());
+      h = &out;
+    } else if (child->as<torch::nn::ReLU>() != nullptr && h != &x) {
+      outputs_[layer - 1].relu_();
+    } else {
+      throw Error("MlpWorkspace: only Linear layers and ReLU after a Linear layer are supported");
+    }
+  }
+  if (h == &x) throw Error("MlpWorkspace: the MLP has no Linear layer");
+  return *h;
+}
+
 void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to) {
   torch::NoGradGuard no_grad;
   const auto src = from.parameters(), dst = to.parameters();

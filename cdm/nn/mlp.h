@@ -23,6 +23,17 @@ torch::nn::Sequential make_mlp(const MlpShape& shape);
 std::pair<torch::Tensor, torch::Tensor> mlp_forward_tangent(const torch::nn::Sequential& mlp, const torch::Tensor& x,
                                                             const torch::Tensor& dx);
 
+// Evaluates an MLP of Linear and ReLU layers into output buffers it keeps, one per Linear layer, so
+// that repeated calls with inputs of one shape, type and device allocate no tensor buffer after the
+// first. The returned output is overwritten by the next call. Not differentiable (use under NoGradGuard).
+class MlpWorkspace {
+ public:
+  const torch::Tensor& forward(const torch::nn::Sequential& mlp, const torch::Tensor& x);
+
+ private:
+  std::vector<torch::Tensor> outputs_;
+};
+
 // Copies every parameter and buffer of `from` into `to` (same architecture).
 void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to);
 

@@ -58,6 +58,25 @@ TEST(Mlp, ForwardTangentIsTheJacobianVectorProduct) {
   EXPECT_THROW(nn::mlp_forward_tangent(with_tanh, torch::randn({1, 2}), torch::randn({1, 2})), cdm::Error);
 }
 
+TEST(Mlp, WorkspaceForwardEqualsTheModuleAndReusesItsBuffers) {
+  seed_torch(5);
+  auto mlp = nn::make_mlp({4, {8, 8}, 2});
+  nn::MlpWorkspace ws;
+  const auto x = torch::randn({3, 4});
+  EXPECT_THROW(ws.forward(mlp, x), cdm::Error);  // grad mode on
+  torch::NoGradGuard no_grad;
+  const auto first = ws.forward(mlp, x);
+  EXPECT_TRUE(torch::allclose(first, mlp->forward(x), 1e-6, 1e-6));
+  const auto* data = first.data_ptr<float>();
+  const auto x2 = torch::randn({3, 4});
+  const auto& second = ws.forward(mlp, x2);
+  EXPECT_EQ(second.data_ptr<float>(), data);
+  EXPECT_TRUE(torch::allclose(second, mlp->forward(x2), 1e-6, 1e-6));
+  EXPECT_EQ(ws.forward(mlp, torch::randn({5, 4})).size(0), 5);  // a new shape gets new buffers
+  torch::nn::Sequential relu_first(torch::nn::ReLU(), torch::nn::Linear(4, 2));
+  EXPECT_THROW(ws.forward(relu_first, x), cdm::Error);
+}
+
 TEST(Mlp, FrozenParametersSendNoGradientAndRestoreTheFlags) {
   auto mlp = nn::make_mlp({3, {4}, 1});
   mlp->parameters()[1].set_requires_grad(false);
