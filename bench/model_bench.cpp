@@ -53,7 +53,10 @@ struct ContractionSetup {
     seed_torch(1);
     model = models::DynamicsEnsemble(n, m, models::DynamicsEnsembleConfig{});
     model->eval();
-    policy = models::GaussianPolicy(models::GaussianPolicyOptions{n, m});
+    models::GaussianPolicyOptions po;
+    po.obs_dim = n;
+    po.act_dim = m;
+    policy = models::GaussianPolicy(po);
     metric = models::ContractionMetric(n, models::ContractionMetricConfig{});
     f = [this](const torch::Tensor& a, const torch::Tensor& b) { return model->predict_members(a, b); };
     pi = [this](const torch::Tensor& a) { return policy->mean_action(a); };

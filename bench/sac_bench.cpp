@@ -1,16 +1,21 @@
 // BM_SacUpdate/<n>/<m>: one SAC update (critic, actor, temperature, targets) with the paper's
 // networks (policy and twin Q 2 × 256), B = 256, one thread.
+// BM_PolicyAct/<n>/<m>/<reused>: one stochastic action for one observation, as the collection loop
+// asks for it: with the policy's reused buffers (1) or through the batched tensor path (0).
 // BM_ReplayInsert: one transition into a 1M-row replay buffer (obs 17, act 6).
 // BM_ReplaySample/<B>: one uniform minibatch from a filled buffer (obs 17, act 6).
 
 #include <benchmark/benchmark.h>
 
 #include <ATen/Parallel.h>
+#include <algorithm>
+#include <vector>
 #include <torch/torch.h>
 
 #include "cdm/agents/sac.h"
 #include "cdm/core/random.h"
 #include "cdm/data/replay_buffer.h"
+#include "cdm/models/gaussian_policy.h"
 
 namespace {
 
@@ -53,6 +58,31 @@ void BM_ReplayInsert(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ReplayInsert);
+
+void BM_PolicyAct(benchmark::State& state) {
+  at::set_num_threads(1);
+  const int64_t n = state.range(0), m = state.range(1);
+  const bool reused = state.range(2) != 0;
+  cdm::seed_torch(0);
+  cdm::models::GaussianPolicyOptions o;
+  o.obs_dim = n;
+  o.act_dim = m;
+  cdm::models::GaussianPolicy policy(o);
+  std::vector<double> obs(static_cast<size_t>(n), 0.5), action(static_cast<size_t>(m));
+  for (auto _ : state) {
+    if (reused) {
+      policy->act_into(obs.data(), action.data(), /*deterministic=*/false);
+    } else {
+      torch::NoGradGuard no_grad;
+      const auto row = torch::from_blob(obs.data(), {1, n}, torch::kDouble).to(torch::kFloat);
+      const auto a = policy->sample(row).action.to(torch::kDouble).contiguous();
+      std::copy_n(a.data_ptr<double>(), m, action.data());
+    }
+    benchmark::DoNotOptimize(action.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_PolicyAct)->Args({17, 6, 1})->Args({17, 6, 0})->Unit(benchmark::kMicrosecond);
 
 void BM_ReplaySample(benchmark::State& state) {
   const int64_t n = 17, m = 6, b = state.range(0);
