@@ -63,22 +63,22 @@ void GaussianPolicyImpl::act_into(const double* obs, double* action, bool determ
   if (weight.device().is_cpu() && weight.scalar_type() == torch::kFloat) {
     if (!obs_row_.defined()) {
       obs_row_ = torch::empty({1, n}, weight.options());
-      eps_row_ = torch::empty({m}, weight.options());
+      eps_row_ = torch::empty({1, m}, weight.options());
+      act_row_ = torch::empty({1, m}, weight.options());
     }
     float* o = obs_row_.data_ptr<float>();
     for (int64_t j = 0; j < n; ++j) o[j] = static_cast<float>(obs[j]);
-    const float* out = workspace_.forward(net_, obs_row_).data_ptr<float>();
-    const float* eps = deterministic ? nullptr : eps_row_.normal_().data_ptr<float>();
-    const float* s = scale.data_ptr<float>();
-    const float* c = center.data_ptr<float>();
-    for (int64_t j = 0; j < m; ++j) {
-      float u = out[j];
-      if (!deterministic) {
-        const double log_std = std::clamp(static_cast<double>(out[m + j]), options_.log_std_min, options_.log_std_max);
-        u += static_cast<float>(std::exp(log_std)) * eps[j];
-      }
-      action[j] = static_cast<double>(c[j] + s[j] * std::tanh(u));
+    // The kernels of sample() and mean_action(), in place on the workspace's output.
+    const auto& out = workspace_.forward(net_, obs_row_);
+    auto u = out.narrow(1, 0, m);
+    if (!deterministic) {
+      auto step = out.narrow(1, m, m);
+      step.clamp_(options_.log_std_min, options_.log_std_max).exp_().mul_(eps_row_.normal_());
+      u.add_(step);
     }
+    torch::addcmul_out(act_row_, center, scale, u.tanh_());
+    const float* a = act_row_.data_ptr<float>();
+    for (int64_t j = 0; j < m; ++j) action[j] = static_cast<double>(a[j]);
     return;
   }
   const auto o = torch::from_blob(const_cast<double*>(obs), {1, n}, torch::kDouble).to(weight.options());

@@ -61,7 +61,7 @@ class GaussianPolicyImpl : public torch::nn::Module {
   GaussianPolicyOptions options_;
   torch::nn::Sequential net_{nullptr};
   nn::MlpWorkspace workspace_;    // act_into()
-  torch::Tensor obs_row_, eps_row_;
+  torch::Tensor obs_row_, eps_row_, act_row_;
 };
 TORCH_MODULE(GaussianPolicy);
 

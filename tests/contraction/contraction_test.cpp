@@ -49,17 +49,35 @@ models::ContractionMetric identity_metric(int64_t n) {
   return models::ContractionMetric(n, c);
 }
 
+// A double-precision ensemble (evaluation mode) closed by a small policy, with its forward-mode passes.
+struct ClosedLoopModel {
+  models::DynamicsEnsemble model{4, 2, models::DynamicsEnsembleConfig{}};
+  models::GaussianPolicy policy{models::GaussianPolicyOptions{4, 2, {32, 32}, -20.0, 2.0, {}, {}}};
+  Dynamics f;
+  Controller pi;
+  Tangents tangents;
+
+  ClosedLoopModel() {
+    model->to(torch::kDouble);
+    policy->to(torch::kDouble);
+    model->eval();
+    f = [this](const torch::Tensor& x, const torch::Tensor& u) { return model->predict_members(x, u); };
+    pi = [this](const torch::Tensor& x) { return policy->mean_action(x); };
+    tangents.f = [this](const torch::Tensor& x, const torch::Tensor& u, const torch::Tensor& dx,
+                        const torch::Tensor& du) { return model->predict_members_tangent(x, u, dx, du); };
+    tangents.controller = [this](const torch::Tensor& x, const torch::Tensor& dx) {
+      return policy->mean_action_tangent(x, dx);
+    };
+  }
+};
+
 }  // namespace
 
 TEST(Displacement, JvpEqualsFiniteDifferencesInDoubleAsSigmaShrinks) {
   seed_torch(0);
-  models::DynamicsEnsemble model(4, 2, models::DynamicsEnsembleConfig{});
-  models::GaussianPolicy policy(models::GaussianPolicyOptions{4, 2, {32, 32}});
-  model->to(torch::kDouble);
-  policy->to(torch::kDouble);
-  model->eval();
-  Dynamics f = [&](const torch::Tensor& x, const torch::Tensor& u) { return model->predict_members(x, u); };
-  Controller pi = [&](const torch::Tensor& x) { return policy->mean_action(x); };
+  const ClosedLoopModel loop_model;
+  const auto& f = loop_model.f;
+  const auto& pi = loop_model.pi;
   const auto x = torch::randn({64, 4}, torch::kDouble);
   const auto u = torch::rand({64, 2}, torch::kDouble) * 2 - 1;
   const auto dir = torch::randn({64, 4}, torch::kDouble);
@@ -79,20 +97,11 @@ TEST(Displacement, JvpEqualsFiniteDifferencesInDoubleAsSigmaShrinks) {
 
 TEST(Displacement, ForwardModeTangentsEqualTheDoubleBackwardJvp) {
   seed_torch(2);
-  models::DynamicsEnsemble model(4, 2, models::DynamicsEnsembleConfig{});
-  models::GaussianPolicy policy(models::GaussianPolicyOptions{4, 2, {32, 32}});
-  model->to(torch::kDouble);
-  policy->to(torch::kDouble);
-  model->eval();
-  Dynamics f = [&](const torch::Tensor& x, const torch::Tensor& u) { return model->predict_members(x, u); };
-  Controller pi = [&](const torch::Tensor& x) { return policy->mean_action(x); };
-  Tangents tangents;
-  tangents.f = [&](const torch::Tensor& x, const torch::Tensor& u, const torch::Tensor& dx, const torch::Tensor& du) {
-    return model->predict_members_tangent(x, u, dx, du);
-  };
-  tangents.controller = [&](const torch::Tensor& x, const torch::Tensor& dx) {
-    return policy->mean_action_tangent(x, dx);
-  };
+  ClosedLoopModel loop_model;
+  const auto& f = loop_model.f;
+  const auto& pi = loop_model.pi;
+  const auto& tangents = loop_model.tangents;
+  auto& policy = loop_model.policy;
   const auto x = torch::randn({32, 4}, torch::kDouble);
   const auto u = torch::rand({32, 2}, torch::kDouble) * 2 - 1;
   const auto xi = torch::randn({32, 4}, torch::kDouble) * 0.01;
@@ -128,7 +137,7 @@ TEST(Displacement, ForwardModeTangentsEqualTheDoubleBackwardJvp) {
 TEST(Displacement, Float32FiniteDifferenceErrorIsMeasured) {
   seed_torch(1);
   models::DynamicsEnsemble model(6, 2, models::DynamicsEnsembleConfig{});
-  models::GaussianPolicy policy(models::GaussianPolicyOptions{6, 2, {32, 32}});
+  models::GaussianPolicy policy(models::GaussianPolicyOptions{6, 2, {32, 32}, -20.0, 2.0, {}, {}});
   model->eval();
   Dynamics f = [&](const torch::Tensor& x, const torch::Tensor& u) { return model->predict_members(x, u); };
   Controller pi = [&](const torch::Tensor& x) { return policy->mean_action(x); };
@@ -234,7 +243,7 @@ TEST(ContractionLoss, LearnedMetricFindsANonEuclideanContraction) {
 
 TEST(Stability, ClosedLoopTermReachesThePolicyOpenLoopDoesNot) {
   seed_torch(5);
-  models::GaussianPolicy policy(models::GaussianPolicyOptions{2, 1, {16, 16}});
+  models::GaussianPolicy policy(models::GaussianPolicyOptions{2, 1, {16, 16}, -20.0, 2.0, {}, {}});
   Controller pi = [&](const torch::Tensor& x) { return policy->mean_action(x); };
   const auto f = linear_system(torch::tensor({{1.0, 0.1}, {0.0, 1.0}}), torch::tensor({{0.0}, {0.5}}));
   models::ContractionMetric metric(2, models::ContractionMetricConfig{});

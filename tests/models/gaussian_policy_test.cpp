@@ -32,7 +32,7 @@ TEST(GaussianPolicy, ActIntoEqualsTheTensorPathAndAllocatesNothing) {
 
   policy->act_into(obs.data(), action.data(), /*deterministic=*/true);
   const auto mean = policy->mean_action(row);
-  for (int j = 0; j < 3; ++j) EXPECT_NEAR(action[j], mean[0][j].item<double>(), 1e-6) << j;
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(action[j], mean[0][j].item<double>()) << j;
 
   // The same draw as sample() from the same generator state.
   seed_torch(11);
@@ -40,7 +40,7 @@ TEST(GaussianPolicy, ActIntoEqualsTheTensorPathAndAllocatesNothing) {
   seed_torch(11);
   const auto sampled = policy->sample(row).action;
   for (int j = 0; j < 3; ++j) {
-    EXPECT_NEAR(action[j], sampled[0][j].item<double>(), 1e-6) << j;
+    EXPECT_EQ(action[j], sampled[0][j].item<double>()) << j;  // the same kernels: bit for bit
     EXPECT_GE(action[j], -2.0);
     EXPECT_LE(action[j], 1.0);
   }
