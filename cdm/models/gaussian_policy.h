@@ -41,7 +41,7 @@ class GaussianPolicyImpl : public torch::nn::Module {
 
   // One action for one observation (obs_dim doubles) into `action` (act_dim doubles): the mean action,
   // or a sample drawn from LibTorch's generator. On CPU float parameters it reuses its buffers, so
-  // that no tensor buffer is allocated per call after the first.
+  // that no tensor buffer is allocated per call after the first (one caller at a time).
   void act_into(const double* obs, double* action, bool deterministic);
 
   // Forward mode: the mean action at obs [B, n] and its directional derivative along d_obs [B, n], [B, m]
