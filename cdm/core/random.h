@@ -14,8 +14,18 @@ class Rng {
 
   // Re-seeds the generator (splitmix64 expansion of the seed).
   void seed_with(uint64_t seed);
-  // Next 64 random bits.
-  uint64_t next();
+  // Next 64 random bits (inline: dropout masks draw it in their inner loop).
+  uint64_t next() {
+    const uint64_t result = rotl(s_[1] * 5, 7) * 9;
+    const uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return result;
+  }
   // Uniform in [0, 1) with 53 bits of resolution.
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
   // Uniform in [lo, hi).
@@ -39,6 +49,7 @@ class Rng {
   }
 
  private:
+  static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   std::array<uint64_t, 4> s_{};
   bool has_spare_ = false;
   double spare_ = 0.0;

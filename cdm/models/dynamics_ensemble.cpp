@@ -66,8 +66,13 @@ torch::Tensor DynamicsEnsembleImpl::batch_norm(size_t i, const torch::Tensor& h)
     const auto scale = bn_gamma_[i] * torch::rsqrt(var + kBnEps);
     return torch::addcmul(bn_beta_[i], h - mean, scale);
   }
+  const auto [scale, shift] = eval_batch_norm(i);
+  return torch::addcmul(shift, h, scale);
+}
+
+std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::eval_batch_norm(size_t i) const {
   const auto scale = bn_gamma_[i] * torch::rsqrt(bn_var_[i] + kBnEps);
-  return torch::addcmul(bn_beta_[i] - bn_mean_[i] * scale, h, scale);
+  return {scale, bn_beta_[i] - bn_mean_[i] * scale};
 }
 
 torch::Tensor DynamicsEnsembleImpl::forward_normalized(const torch::Tensor& input) {
@@ -122,8 +127,8 @@ std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::predict_members_ta
     h = torch::baddbmm(hidden_[i]->bias, h, w);
     dh = dh.dim() == 2 ? torch::matmul(dh, w) : torch::bmm(dh, w);
     if (config_.batch_norm) {
-      const auto scale = bn_gamma_[i] * torch::rsqrt(bn_var_[i] + kBnEps);
-      h = torch::addcmul(bn_beta_[i] - bn_mean_[i] * scale, h, scale);
+      const auto [scale, shift] = eval_batch_norm(i);
+      h = torch::addcmul(shift, h, scale);
       dh = dh * scale;
     }
     h = torch::relu(h);

@@ -75,6 +75,8 @@ class DynamicsEnsembleImpl : public torch::nn::Module {
  private:
   void update_running_stats(size_t layer, const torch::Tensor& mean, const torch::Tensor& var, int64_t rows);
   torch::Tensor batch_norm(size_t layer, const torch::Tensor& h);
+  // Evaluation-mode batch norm of a layer as the affine map h·scale + shift: {scale, shift}.
+  std::pair<torch::Tensor, torch::Tensor> eval_batch_norm(size_t layer) const;
 
   int64_t obs_dim_, act_dim_;
   DynamicsEnsembleConfig config_;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cdm/core/error.h"
+#include "cdm/core/random.h"
 
 namespace cdm::nn {
 namespace {
@@ -15,31 +16,7 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-// A small fast generator for the dropout mask (xoshiro256**), seeded from LibTorch's generator.
-struct MaskRng {
-  uint64_t s[4];
-  explicit MaskRng(uint64_t seed) {
-    for (auto& x : s) {  // splitmix64
-      seed += 0x9E3779B97F4A7C15ull;
-      uint64_t z = seed;
-      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-      x = z ^ (z >> 31);
-    }
-  }
-  static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  uint64_t next() {
-    const uint64_t r = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = rotl(s[3], 45);
-    return r;
-  }
-};
-
+// The dropout mask comes from a cdm::Rng seeded from LibTorch's generator.
 uint64_t draw_seed() {
   auto gen = at::detail::getDefaultCPUGenerator();
   std::lock_guard<std::mutex> lock(gen.mutex());
@@ -129,7 +106,7 @@ class Node : public torch::autograd::Function<Node> {
     std::vector<uint16_t> draws(static_cast<size_t>(B * W));
     const uint32_t drop_below = static_cast<uint32_t>(std::llround(p * 65536.0));
     const float scale = p > 0.0 ? static_cast<float>(1.0 / (1.0 - p)) : 1.0f;
-    MaskRng rng(draw_seed());
+    Rng rng(draw_seed());
     for (int64_t k = 0; k < K; ++k) {
       if (drop_below > 0) {
         for (size_t i = 0; i < draws.size(); i += 4) {
