@@ -23,6 +23,7 @@ add_subdirectory(envs)
 add_subdirectory(cdm)
 add_subdirectory(baselines)
 add_subdirectory(experiments)
+include(CdmInstall)
 
 if(CDM_BUILD_TESTS)
   enable_testing()

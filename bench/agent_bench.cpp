@@ -1,51 +1,57 @@
 // One full iteration of the `paper` preset (Appendix C.2: one iteration's env steps collected with
 // the policy, 50 ensemble, 25 metric and 50 policy updates with H = 5 model rollouts, B = 256),
-// for CDM and for the MBPO-like iteration: the same agent with the metric updates and the
-// contraction term switched off. Their ratio is the overhead of CDM (the paper claims 1.23x).
+// for CDM and for the same parts without the metric and the contraction term
+// (BM_CdmNoMetricIteration: the runner, the SAC learner, the ensemble and the model rollouts of
+// CDM, with no metric updates and β_stab = 0). Their ratio is the overhead of CDM's contraction
+// machinery at the same schedule (the paper claims 1.23x against MBPO). Algorithms are made
+// through the registry.
 
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
 #include <string>
 
-#include "cdm/agents/agent.h"
+#include "cdm/agents/cdm_agent.h"
+#include "experiments/algorithms.h"
 #include "experiments/presets.h"
 
 namespace {
 
 using namespace cdm;
 
-agents::TrainConfig iteration_config(const std::string& env, bool contraction) {
-  agents::TrainConfig c;
-  experiments::apply_preset(c, "paper", env);
+agents::RunConfig iteration_config(const std::string& env, bool contraction) {
+  auto c = experiments::make_run_config("cdm");
   c.env.name = env;
+  experiments::apply_preset(c, "paper", env);
   c.device = "cpu";
   c.steps = 100000000;
+  auto& s = c.settings<agents::CdmSettings>();
   // The warm-up only fills the buffer before the measured iterations; its length does not change
   // the work of an iteration.
-  c.schedule.warmup_steps = 1000;
+  s.schedule.warmup_steps = 1000;
   if (!contraction) {
-    c.schedule.metric_updates = 0;
-    c.stability.beta_stab_init = 0.0;
+    s.schedule.metric_updates = 0;
+    s.stability.beta_stab_init = 0.0;
   }
   return c;
 }
 
 void run_iterations(benchmark::State& state, const std::string& env, bool contraction) {
   at::set_num_threads(1);
-  agents::Agent agent(iteration_config(env, contraction), torch::kCPU);
+  const auto config = iteration_config(env, contraction);
+  const auto agent = experiments::make_algorithm("cdm", config, torch::kCPU);
   // The first iteration holds the random warm-up and the first fit of every network.
-  agent.iterate();
-  for (auto _ : state) benchmark::DoNotOptimize(agent.iterate());
-  state.counters["env_steps"] = static_cast<double>(agent.config().schedule.iteration_steps);
+  agent->iterate();
+  for (auto _ : state) benchmark::DoNotOptimize(agent->iterate());
+  state.counters["env_steps"] = static_cast<double>(config.settings<agents::CdmSettings>().schedule.iteration_steps);
 }
 
 void BM_CdmIteration(benchmark::State& state, const std::string& env) { run_iterations(state, env, true); }
-void BM_MbpoIteration(benchmark::State& state, const std::string& env) { run_iterations(state, env, false); }
+void BM_CdmNoMetricIteration(benchmark::State& state, const std::string& env) { run_iterations(state, env, false); }
 
 BENCHMARK_CAPTURE(BM_CdmIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_MbpoIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_CdmIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_MbpoIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond);
 
 }  // namespace

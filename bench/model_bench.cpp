@@ -92,7 +92,7 @@ void BM_ContractionEnergy(benchmark::State& state, const char* form) {
   ContractionSetup s(n, action_dim_for(n));
   contraction::DisplacementConfig c;
   const bool double_backward = std::string(form) == "jvp_double_backward";
-  c.form = double_backward ? "jvp" : form;
+  c.method = double_backward ? "jvp" : form;
   const contraction::Tangents tangents = double_backward ? contraction::Tangents{} : s.tangents;
   auto run = [&] {
     torch::NoGradGuard g;

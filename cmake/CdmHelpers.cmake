@@ -1,5 +1,7 @@
 # Build helpers shared by every CDM target.
 
+include(GNUInstallDirs)
+
 # ccache, when installed. Precompiled headers need ccache's pch sloppiness.
 find_program(CDM_CCACHE ccache)
 if(CDM_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -28,15 +30,18 @@ function(cdm_library name)
   foreach(ex ${ARG_EXCLUDE})
     list(FILTER srcs EXCLUDE REGEX "${ex}")
   endforeach()
+  set_property(GLOBAL APPEND PROPERTY CDM_LIBRARIES ${name})
+  set(includes $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   if(NOT srcs AND NOT ARG_EXTRA)
     # A folder without sources yet: an interface target keeps the graph whole.
     add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+    target_include_directories(${name} INTERFACE ${includes})
     target_link_libraries(${name} INTERFACE ${ARG_DEPS})
     return()
   endif()
   add_library(${name} STATIC ${srcs} ${ARG_EXTRA})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+  target_include_directories(${name} PUBLIC ${includes})
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
   cdm_warnings(${name})
   cdm_use_torch_pch(${name})
@@ -50,14 +55,21 @@ function(cdm_link_allocator target)
   endif()
 endfunction()
 
-# cdm_embed_text_files(OUT file NAMESPACE ns ARRAY name FILES f...): generates a C++ source
-# holding each file's text as a raw string literal in `ns::name[]` (entries {stem, text, size})
-# with `ns::name_count` (see cdm/core/embedded_text.h), so programs find the files without a path.
+# cdm_embed_text_files(OUT file NAMESPACE ns ARRAY name [BASE dir] FILES f...): generates a C++
+# source holding each file's text as a raw string literal in `ns::name[]` (entries {name, text,
+# size}) with `ns::name_count` (see cdm/core/embedded_text.h), so programs find the files without a
+# path. The name is the file's stem, or with BASE its path below BASE without the extension
+# (`cdm/efficient`).
 function(cdm_embed_text_files)
-  cmake_parse_arguments(ARG "" "OUT;NAMESPACE;ARRAY" "FILES" ${ARGN})
+  cmake_parse_arguments(ARG "" "OUT;NAMESPACE;ARRAY;BASE" "FILES" ${ARGN})
   set(entries "")
   foreach(f ${ARG_FILES})
-    get_filename_component(stem ${f} NAME_WE)
+    if(ARG_BASE)
+      file(RELATIVE_PATH stem ${ARG_BASE} ${f})
+      string(REGEX REPLACE "\\.[^./]*$" "" stem "${stem}")
+    else()
+      get_filename_component(stem ${f} NAME_WE)
+    endif()
     set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${f})
     file(READ ${f} text)
     string(FIND "${text}" ")cdm_text\"" delimiter_at)

@@ -44,11 +44,12 @@ struct StepResult {
 };
 
 // Options every environment understands (config section `env`).
+// Fields are documented once, in visit() (`cdm config --markdown`).
 struct EnvOptions : config::Section {
-  std::string name = "pendulum";  // registered environment name
-  int max_episode_steps = 0;      // episode length; 0 keeps the environment's default
-  double reset_noise = 1.0;       // scale of the reset distribution's width; 0 = nominal start state
-  int version = 4;                // Gymnasium version semantics for MuJoCo tasks (4 or 5)
+  std::string name = "pendulum";
+  int max_episode_steps = 0;
+  double reset_noise = 1.0;
+  int version = 4;
   void visit(config::Visitor& v) override;
   void validate() const override;
 };

@@ -12,8 +12,10 @@
 
 namespace cdm::envs {
 
-const std::vector<EnvEntry>& registry() {
-  static const std::vector<EnvEntry> entries = {
+namespace {
+
+std::vector<EnvEntry>& entries() {
+  static std::vector<EnvEntry> entries = {
       {"pendulum", "Pendulum-v1: swing up and balance a rod (Gymnasium semantics)",
        [](const EnvOptions& o) { return std::make_unique<Pendulum>(o); }},
       {"cartpole_continuous", "continuous CartPole (mbrl-lib): balance a pole on a cart, force 10a",
@@ -26,6 +28,18 @@ const std::vector<EnvEntry>& registry() {
        [](const EnvOptions& o) { return std::make_unique<Walker2d>(o); }},
   };
   return entries;
+}
+
+}  // namespace
+
+const std::vector<EnvEntry>& registry() { return entries(); }
+
+void register_env(EnvEntry entry) {
+  if (entry.name.empty() || !entry.make) throw ConfigError("register_env: an environment needs a name and a factory");
+  if (is_registered(entry.name)) {
+    throw ConfigError(fmt::format("register_env: an environment named '{}' is already registered", entry.name));
+  }
+  entries().push_back(std::move(entry));
 }
 
 std::vector<std::string> env_names() {

@@ -17,8 +17,13 @@ struct EnvEntry {
   std::function<std::unique_ptr<Env>(const EnvOptions&)> make;  // the bare environment
 };
 
-// Every registered environment, in listing order.
+// Every registered environment, in listing order: the built-in ones, then those added with
+// register_env().
 const std::vector<EnvEntry>& registry();
+// Adds an environment of the user's (e.g. a task of their own) to the registry, so that every
+// algorithm and `make_env` can make it by name. Throws cdm::ConfigError when the name is empty or
+// taken. Register before making environments; the registry is not synchronised.
+void register_env(EnvEntry entry);
 // Names of the registered environments.
 std::vector<std::string> env_names();
 // Whether `name` is registered.

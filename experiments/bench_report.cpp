@@ -68,12 +68,13 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
   std::vector<Row> rows;
 
   for (const char* env : {"pendulum", "half_cheetah"}) {
-    const std::string cdm = fmt::format("BM_CdmIteration/{}", env), mbpo = fmt::format("BM_MbpoIteration/{}", env);
-    if (has(cdm) && has(mbpo)) {
-      rows.push_back({fmt::format("CDM / MBPO-like iteration time, {}", env),
-                      fmt::format("{:.3f} ({:.0f} ms / {:.0f} ms)", t.at(cdm).ms / t.at(mbpo).ms, t.at(cdm).ms,
-                                  t.at(mbpo).ms),
-                      "≤ 1.15"});
+    const std::string cdm = fmt::format("BM_CdmIteration/{}", env);
+    const std::string bare = fmt::format("BM_CdmNoMetricIteration/{}", env);
+    if (has(cdm) && has(bare)) {
+      rows.push_back({fmt::format("CDM / CDM without metric and contraction term, iteration time, {}", env),
+                      fmt::format("{:.3f} ({:.0f} ms / {:.0f} ms)", t.at(cdm).ms / t.at(bare).ms, t.at(cdm).ms,
+                                  t.at(bare).ms),
+                      "arithmetic floor ≈ 1.40 (pendulum)"});
     }
   }
   for (const char* env : {"reacher", "half_cheetah", "walker2d"}) {

@@ -10,13 +10,17 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
 
+#include "cdm/core/atomic_file.h"
 #include "cdm/core/device.h"
 #include "cdm/core/error.h"
 #include "cdm/core/logging.h"
 #include "cdm/core/progress.h"
 #include "cdm/core/random.h"
 #include "cdm/core/version.h"
+#include "experiments/algorithms.h"
+#include "experiments/presets.h"
 #include "experiments/runtime.h"
 #include "experiments/version_info.h"
 
@@ -24,9 +28,13 @@ namespace fs = std::filesystem;
 
 namespace cdm::experiments {
 
-const char* const kMetricsHeader =
-    "iteration,env_steps,wall_s,eval_return,eval_return_std,train_return,dynamics_loss,metric_loss,"
-    "contraction_rate,energy_ratio,policy_loss,q_loss,entropy_alpha,beta_stab,metric_condition";
+const char* const kCommonMetricsColumns = "iteration,env_steps,wall_s,eval_return,eval_return_std,train_return";
+
+std::string metrics_header(const agents::Algorithm& algorithm) {
+  std::string h = kCommonMetricsColumns;
+  for (const auto& c : algorithm.stat_columns()) h += "," + c;
+  return h;
+}
 
 namespace {
 
@@ -41,18 +49,21 @@ struct KeptMetrics {
 };
 
 // Keeps the header and the rows of iterations ≤ `iteration`; a malformed row is an InputError.
-KeptMetrics truncate_metrics(const std::string& path, int64_t iteration) {
+KeptMetrics truncate_metrics(const std::string& path, const std::string& header, int64_t iteration) {
   KeptMetrics kept;
   std::ifstream in(path);
   if (!in) return kept;
   std::vector<std::string> keep;
   std::string line;
-  bool header = true;
+  bool first = true;
   while (std::getline(in, line)) {
-    if (header) {
-      if (line != kMetricsHeader) throw InputError(fmt::format("'{}' is not a CDM metrics file (header differs)", path));
+    if (first) {
+      if (line != header) {
+        throw InputError(fmt::format("'{}' is not the metrics file of this run: its header is '{}', expected '{}'",
+                                     path, line, header));
+      }
       keep.push_back(line);
-      header = false;
+      first = false;
       continue;
     }
     if (line.empty()) continue;
@@ -72,12 +83,9 @@ KeptMetrics truncate_metrics(const std::string& path, int64_t iteration) {
     keep.push_back(line);
   }
   in.close();
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    for (const auto& l : keep) out << l << '\n';
-  }
-  fs::rename(tmp, path);
+  std::string text;
+  for (const auto& l : keep) text += l + '\n';
+  write_text_atomic(path, text);
   return kept;
 }
 
@@ -85,26 +93,53 @@ KeptMetrics truncate_metrics(const std::string& path, int64_t iteration) {
 
 std::string checkpoint_path(const std::string& dir) { return (fs::path(dir) / "checkpoints" / "latest.pt").string(); }
 
-agents::TrainConfig load_run_config(const std::string& dir) {
+namespace {
+
+// The top-level `algo` of a YAML file, or "" when it has none.
+std::string algo_of_file(const std::string& path) {
+  YAML::Node node;
+  try {
+    node = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(fmt::format("config file '{}' cannot be opened", path));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(fmt::format("config file '{}': YAML syntax error: {}", path, e.what()));
+  }
+  if (node.IsMap() && node["algo"] && node["algo"].IsScalar()) return node["algo"].Scalar();
+  return "";
+}
+
+}  // namespace
+
+agents::RunConfig resolve_config(const ConfigRequest& r) {
+  std::string algo = r.algo;
+  if (algo.empty()) {
+    for (const auto& s : r.sets)
+      if (s.rfind("algo=", 0) == 0) algo = s.substr(5);
+  }
+  if (algo.empty() && !r.config_file.empty()) algo = algo_of_file(r.config_file);
+  if (algo.empty()) algo = "cdm";
+  auto cfg = make_run_config(algo);
+  if (!r.env.empty()) cfg.env.name = r.env;
+  apply_preset(cfg, r.preset, cfg.env.name);
+  if (!r.config_file.empty()) config::load_file(cfg, r.config_file);
+  for (const auto& s : r.sets) config::apply_override(cfg, s);
+  if (!r.env.empty()) cfg.env.name = r.env;
+  cfg.algo = algo;
+  return cfg;
+}
+
+agents::RunConfig load_run_config(const std::string& dir) {
   const auto path = (fs::path(dir) / "config.yaml").string();
   if (!fs::exists(path)) throw InputError(fmt::format("'{}' is not a run directory: {} is missing", dir, path));
-  agents::TrainConfig c;
+  const std::string algo = algo_of_file(path);
+  auto c = make_run_config(algo.empty() ? std::string("cdm") : algo);
   config::load_file(c, path);
   config::validate_all(c);
   return c;
 }
 
-void write_text_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw Error(fmt::format("cannot write '{}'", tmp));
-    out << text;
-  }
-  fs::rename(tmp, path);
-}
-
-RunSummary train_run(agents::TrainConfig config, const RunOptions& o) {
+RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   if (o.out_dir.empty()) throw ConfigError("no run directory given");
   const fs::path dir(o.out_dir);
   const std::string metrics_path = (dir / "metrics.csv").string();
@@ -124,18 +159,20 @@ RunSummary train_run(agents::TrainConfig config, const RunOptions& o) {
 
   const torch::Device device = parse_device(config.device);
   set_threads(config.threads);
-  agents::Agent agent(config, device);
+  const auto algorithm = make_algorithm(config.algo, config, device);
+  auto& agent = *algorithm;
+  const std::string header = metrics_header(agent);
   KeptMetrics kept;
   if (o.resume) {
-    agent.load(ckpt);
-    kept = truncate_metrics(metrics_path, agent.iteration());
+    agents::load_checkpoint(agent, ckpt);
+    kept = truncate_metrics(metrics_path, header, agent.iteration());
     spdlog::info("resumed {} at iteration {}, {} env steps", o.out_dir, agent.iteration(), agent.env_steps());
   }
   const double wall_offset = kept.wall_s;
   const bool new_metrics = !fs::exists(metrics_path);
   std::ofstream metrics(metrics_path, std::ios::app);
   if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
-  if (new_metrics) metrics << kMetricsHeader << '\n' << std::flush;
+  if (new_metrics) metrics << header << '\n' << std::flush;
 
   spdlog::info("training {} on {} for {} env steps (seed {}, device {}, {} thread(s)) into {}", config.algo,
                config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
@@ -152,31 +189,29 @@ RunSummary train_run(agents::TrainConfig config, const RunOptions& o) {
     const auto s = agent.iterate();
     evaluated_last = false;
     const bool last = agent.env_steps() >= config.steps;
-    if (s.iteration % config.schedule.eval_every == 0 || last) {
-      const auto ev = agent.evaluate(config.schedule.eval_episodes,
+    if (s.iteration % config.eval.every == 0 || last) {
+      const auto ev = agent.evaluate(config.eval.episodes,
                                      derive_seed(static_cast<uint64_t>(config.seed), kStreamEval + s.iteration));
-      agent.adapt_stability(ev.mean);
+      agent.after_evaluation(ev);
       const double wall = wall_offset + progress.elapsed();
-      metrics << s.iteration << ',' << s.env_steps << ',' << fmt::format("{:.3f}", wall) << ',' << num(ev.mean) << ','
-              << num(ev.std) << ',' << num(s.train_return) << ',' << num(s.dynamics_loss) << ','
-              << num(s.metric_loss) << ',' << num(s.contraction_rate) << ',' << num(s.energy_ratio) << ','
-              << num(s.policy_loss) << ',' << num(s.q_loss) << ',' << num(s.entropy_alpha) << ','
-              << num(s.beta_stab) << ',' << num(s.metric_condition) << '\n'
-              << std::flush;
+      std::string row = fmt::format("{},{},{:.3f},{},{},{}", s.iteration, s.env_steps, wall, num(ev.mean),
+                                    num(ev.std), num(s.train_return));
+      for (const auto& [name, value] : s.values) row += "," + num(value);
+      metrics << row << '\n' << std::flush;
       summary.final_return = ev.mean;
       summary.final_return_std = ev.std;
       summary.best_return = std::max(summary.best_return, ev.mean);
       ++evaluations;
       evaluated_last = true;
-      status = fmt::format("eval {:.1f} ± {:.1f}, beta_stab {:.3f}", ev.mean, ev.std, agent.beta_stab());
+      status = fmt::format("eval {:.1f} ± {:.1f}", ev.mean, ev.std);
       spdlog::debug("iteration {}: {} env steps, {}", s.iteration, s.env_steps, status);
-      if (evaluations % config.schedule.checkpoint_every == 0 || last) agent.save(ckpt);
+      if (evaluations % config.eval.checkpoint_every == 0 || last) agents::save_checkpoint(agent, ckpt);
     }
     progress.update(agent.env_steps(), status);
   }
   if (!evaluated_last && agent.iteration() > 0) {
     // Resumed past the end: report the stored final evaluation.
-    const auto ev = agent.evaluate(config.schedule.eval_episodes,
+    const auto ev = agent.evaluate(config.eval.episodes,
                                    derive_seed(static_cast<uint64_t>(config.seed), kStreamEval + agent.iteration()));
     summary.final_return = ev.mean;
     summary.final_return_std = ev.std;

@@ -2,23 +2,34 @@
 // A training run on disk: the run directory, its metrics, checkpoints and summary.
 //
 //   DIR/config.yaml      the resolved config
-//   DIR/metrics.csv      one row per evaluation (kMetricsHeader)
+//   DIR/metrics.csv      one row per evaluation: kCommonMetricsColumns, then the algorithm's columns
 //   DIR/summary.json     final and best evaluation return, env steps, wall time, versions, device
 //   DIR/log.txt          the log
 //   DIR/checkpoints/latest.pt
 
 #include <string>
+#include <vector>
 
-#include "cdm/agents/agent.h"
-#include "cdm/agents/train_config.h"
+#include "cdm/agents/algorithm.h"
+#include "cdm/agents/run_config.h"
 
 namespace cdm::experiments {
 
-extern const char* const kMetricsHeader;
+// The first columns of every metrics.csv.
+extern const char* const kCommonMetricsColumns;
+// The header line of the metrics file of `algorithm`.
+std::string metrics_header(const agents::Algorithm& algorithm);
 
-// Writes `text` to `path` through a temporary file and a rename, so readers see the old or the new
-// file, never a part.
-void write_text_atomic(const std::string& path, const std::string& text);
+// How a run's config is assembled: the algorithm's defaults, then the preset, then the config file,
+// then each override, then the flags.
+struct ConfigRequest {
+  std::string algo;         // "" = the last `--set algo=...`, else the config file's `algo`, else cdm
+  std::string env;          // "" = keep env.name
+  std::string preset;       // "" = the algorithm's default preset
+  std::string config_file;  // YAML file ("" = none)
+  std::vector<std::string> sets;  // `key=value` overrides
+};
+agents::RunConfig resolve_config(const ConfigRequest& request);
 
 // How a run is started.
 struct RunOptions {
@@ -37,12 +48,12 @@ struct RunSummary {
   double wall_s = 0.0;
 };
 
-// Trains `config` into `options.out_dir`. With resume, `config` is read from the run directory
+// Trains `config` into `options.out_dir`. With resume, the config is read from the run directory
 // except `steps`, which may extend the run (pass config.steps = 0 to keep the stored one).
-RunSummary train_run(agents::TrainConfig config, const RunOptions& options);
+RunSummary train_run(agents::RunConfig config, const RunOptions& options);
 
-// Reads DIR/config.yaml into a TrainConfig.
-agents::TrainConfig load_run_config(const std::string& dir);
+// Reads DIR/config.yaml into the run config of the algorithm it names.
+agents::RunConfig load_run_config(const std::string& dir);
 // Path of the latest checkpoint of a run.
 std::string checkpoint_path(const std::string& dir);
 

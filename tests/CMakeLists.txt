@@ -25,3 +25,9 @@ set_tests_properties(cli.unknown_env PROPERTIES LABELS "fast" WILL_FAIL TRUE)
 add_test(NAME cli.envs COMMAND cdm envs)
 set_tests_properties(cli.envs PROPERTIES LABELS "fast" PASS_REGULAR_EXPRESSION "pendulum")
 
+
+# The framework as a library: install it, build experiments/examples/custom_env against the
+# installed tree with find_package(cdm), run it.
+add_test(NAME install.custom_env
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/examples/custom_env_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install.custom_env PROPERTIES LABELS "fast" TIMEOUT 900)

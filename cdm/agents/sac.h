@@ -13,25 +13,27 @@
 #include "cdm/data/batch.h"
 #include "cdm/models/gaussian_policy.h"
 #include "cdm/models/twin_q.h"
+#include "cdm/nn/adam.h"
 
 namespace cdm::agents {
 
 // Hyper-parameters of the SAC learner (config section `sac`); defaults from the paper
 // (Section 7.1.3) and the common SAC settings (BASELINES.md).
+// Fields are documented once, in visit() (`cdm config --markdown`).
 struct SacConfig : config::Section {
-  int hidden_width = 256;            // units per hidden layer of the policy and of each critic
-  int hidden_layers = 2;             // hidden layers of the policy and of each critic
-  double lr = 3e-4;                  // Adam learning rate of actor, critics and temperature
-  double gamma = 0.99;               // discount factor
-  double tau = 0.005;                // Polyak factor of the target critics per update
-  int batch_size = 256;              // transitions per update (read by the callers that sample)
-  double init_alpha = 1.0;           // initial entropy temperature α
-  bool learn_alpha = true;           // tune α towards the target entropy
-  bool target_entropy_auto = true;   // target entropy −dim(u); false uses target_entropy
-  double target_entropy = -1.0;      // target entropy (nats) when target_entropy_auto is false
-  double grad_clip = 0.0;            // max global gradient norm per network; 0 disables clipping
-  double log_std_min = -20.0;        // lower clamp of the policy's log standard deviation
-  double log_std_max = 2.0;          // upper clamp of the policy's log standard deviation
+  int hidden_width = 256;
+  int hidden_layers = 2;
+  double lr = 3e-4;
+  double gamma = 0.99;
+  double tau = 0.005;
+  int batch_size = 256;
+  double init_alpha = 1.0;
+  bool learn_alpha = true;
+  bool target_entropy_auto = true;
+  double target_entropy = -1.0;
+  double grad_clip = 0.0;
+  double log_std_min = -20.0;
+  double log_std_max = 2.0;
 
   void visit(config::Visitor& v) override;
   void validate() const override;
@@ -50,10 +52,6 @@ struct SacStats {
 // The extra term added to the actor loss, e.g. CDM's β_stab · contraction energy of the closed
 // loop. Called once per update with the policy and the batch's observations.
 using ExtraPolicyLoss = std::function<torch::Tensor(models::GaussianPolicy&, const torch::Tensor& obs)>;
-
-namespace detail {
-class FusedAdam;
-}
 
 class SacLearner {
  public:
@@ -111,7 +109,7 @@ class SacLearner {
   models::TwinQ critic_{nullptr}, target_critic_{nullptr};
   torch::Tensor log_alpha_;
   std::vector<torch::Tensor> policy_params_, critic_params_, target_params_;
-  std::unique_ptr<detail::FusedAdam> actor_opt_, critic_opt_, alpha_opt_;
+  std::unique_ptr<nn::Adam> actor_opt_, critic_opt_, alpha_opt_;
   int64_t updates_ = 0;
 };
 

@@ -6,8 +6,9 @@ namespace cdm::contraction {
 
 void DisplacementConfig::visit(config::Visitor& v) {
   v.field("sigma", sigma, "standard deviation of the virtual displacements", config::positive());
-  v.field("displacement", form, "propagation of the displacements: finite difference (paper) or exact JVP",
+  v.field("method", method, "propagation of the displacements: finite difference (paper) or exact JVP",
           {"finite_difference", "jvp"});
+  v.renamed("displacement", "displacement.method");
   v.field("loop", loop, "closed: displaced states act with pi(x + xi); open: the action is held fixed (paper)",
           {"closed", "open"});
   v.field("reduce", reduce, "combination of the ensemble members' next energies", {"mean", "max"});
@@ -22,7 +23,7 @@ Displacements propagate(const Dynamics& f, const Controller& controller, const t
   if (closed && !controller) throw Error("closed-loop displacements need a controller");
   Displacements d;
   d.xi = xi;
-  if (c.form == "finite_difference") {
+  if (c.method == "finite_difference") {
     torch::AutoGradMode grad_mode(differentiable);
     const auto xd = x + xi;
     const auto u0 = closed ? controller(x) : act;

@@ -34,12 +34,13 @@ struct Tangents {
   ControllerTangent controller;    // needed with f for the closed loop
 };
 
-// DESIGN.md points 2-5.
+// Virtual displacements (config section `displacement`; DESIGN.md points 2-5), ξ ~ N(0, σ²I).
+// Fields are documented in visit().
 struct DisplacementConfig : config::Section {
-  double sigma = 0.01;               // standard deviation of ξ ~ N(0, σ²I)
-  std::string form = "jvp";          // finite_difference | jvp
-  std::string loop = "closed";       // closed: u = π(x); open: the action is held fixed
-  std::string reduce = "mean";       // combination of the members' next energies: mean | max
+  double sigma = 0.01;
+  std::string method = "jvp";
+  std::string loop = "closed";
+  std::string reduce = "mean";
   void visit(config::Visitor& v) override;
 };
 

@@ -14,15 +14,16 @@
 
 namespace cdm::contraction {
 
+// Fields are documented once, in visit() (`cdm config --markdown`).
 struct ContractionLossConfig : config::Section {
-  double alpha = 0.95;             // contraction rate α: E_{t+1} ≤ α²E_t is contracting
-  std::string form = "ratio";      // ratio | raw
-  double beta_start = 1.0;         // softplus temperature β at the first metric update
-  double beta_end = 100.0;         // β after the annealing
-  int beta_anneal_updates = 5000;  // metric updates over which β grows geometrically to beta_end
-  double lambda_sym = 0.01;        // weight of the symmetry penalty ‖M − Mᵀ‖²_F
-  double lambda_eig = 0.001;       // weight of the condition-number penalty (λ_max/λ_min)²
-  bool regularize_metric = true;   // ablation: false drops both metric penalties
+  double alpha = 0.95;
+  std::string form = "ratio";
+  double beta_start = 1.0;
+  double beta_end = 100.0;
+  int beta_anneal_updates = 5000;
+  double lambda_sym = 0.01;
+  double lambda_eig = 0.001;
+  bool regularize_metric = true;
   void visit(config::Visitor& v) override;
   void validate() const override;
 };

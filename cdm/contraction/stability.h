@@ -11,13 +11,14 @@
 namespace cdm::contraction {
 
 // β_stab^{k+1} = β_stab^k·decay if the evaluation return improved, ·increase otherwise, kept in [min, max].
+// Fields are documented once, in visit() (`cdm config --markdown`).
 struct StabilityConfig : config::Section {
-  double beta_stab_init = 0.1;  // initial weight; 0 disables the stability term (ablation "no contraction")
-  double beta_stab_min = 0.05;  // lower bound of the adaptive weight
-  double beta_stab_max = 2.0;   // upper bound of the adaptive weight
-  double decay = 0.995;         // factor applied when the return improved
-  double increase = 1.02;       // factor applied otherwise
-  bool adaptive = true;         // false keeps beta_stab_init throughout
+  double beta_stab_init = 0.1;
+  double beta_stab_min = 0.05;
+  double beta_stab_max = 2.0;
+  double decay = 0.995;
+  double increase = 1.02;
+  bool adaptive = true;
   void visit(config::Visitor& v) override;
   void validate() const override;
 };

@@ -55,6 +55,8 @@ class KeyLister : public Visitor {
     names.push_back(k);
   }
   void section(const char* k, Section&, const char*) override { names.push_back(k); }
+  void renamed(const char* old_key, const char* new_key) override { renames.emplace_back(old_key, new_key); }
+  std::vector<std::pair<std::string, std::string>> renames;
 };
 
 // Writes YAML values into a section, checking keys, types and ranges.
@@ -147,6 +149,12 @@ class Loader : public Visitor {
     for (const auto& kv : node) {
       const std::string key = kv.first.as<std::string>();
       if (std::find(lister.names.begin(), lister.names.end(), key) == lister.names.end()) {
+        for (const auto& [old_key, new_key] : lister.renames) {
+          if (key == old_key) {
+            throw ConfigError(fmt::format("{}: config key '{}' was renamed: use '{}'", where,
+                                          dotted(prefix, key.c_str()), new_key));
+          }
+        }
         throw ConfigError(fmt::format("{}: unknown config key '{}'; valid keys of {}: {}", where,
                                       dotted(prefix, key.c_str()),
                                       prefix.empty() ? std::string("the top level") : "section '" + prefix + "'",

@@ -56,6 +56,9 @@ class Visitor {
   virtual void field(const char* key, std::string& value, const char* doc,
                      const std::vector<std::string>& choices) = 0;
   virtual void section(const char* key, Section& sub, const char* doc) = 0;
+  // A key of this section that was renamed: loading `old_key` is an error naming `new_key` (the
+  // full dotted name of its replacement).
+  virtual void renamed(const char* old_key, const char* new_key) {}
 };
 
 // Base of every config struct.

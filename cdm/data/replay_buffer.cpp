@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "cdm/core/error.h"
+#include "cdm/core/shape.h"
 
 namespace cdm::data {
 
@@ -39,8 +40,6 @@ void ReplayBuffer::add(const double* obs, const double* act, double reward, cons
 }
 
 namespace {
-
-std::string shape_of(const torch::Tensor& t) { return t.defined() ? c10::str(t.sizes()) : "undefined"; }
 
 torch::Tensor cpu_float(const torch::Tensor& t) {
   return t.detach().to(torch::kCPU, torch::kFloat).contiguous();

@@ -15,14 +15,15 @@
 namespace cdm::models {
 
 // Paper Section 4.2.1 / Appendix C.1: 2 × 128 ReLU, ε = 1e-3.
+// Fields are documented once, in visit() (`cdm config --markdown`).
 struct ContractionMetricConfig : config::Section {
-  int hidden = 128;             // width of each hidden layer
-  int layers = 2;               // number of hidden layers
-  double epsilon = 1e-3;        // ε of M = LLᵀ + εI (the lower bound of the spectrum)
-  double diag_offset = 0.01;    // added to softplus on the diagonal of L
-  double offdiag_scale = 0.1;   // off-diagonal entries are offdiag_scale·tanh(z)
-  double max_eigenvalue = 0.0;  // upper bound m̄ of the spectrum (0 = unbounded)
-  bool fixed_identity = false;  // ablation: M(x) = I, nothing learned
+  int hidden = 128;
+  int layers = 2;
+  double epsilon = 1e-3;
+  double diag_offset = 0.01;
+  double offdiag_scale = 0.1;
+  double max_eigenvalue = 0.0;
+  bool fixed_identity = false;
   void visit(config::Visitor& v) override;
   void validate() const override;
 };

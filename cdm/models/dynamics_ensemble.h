@@ -18,14 +18,15 @@
 namespace cdm::models {
 
 // Paper Section 7.1.3 / Appendix C: K = 5, 3 × 256 ReLU, batch norm, dropout 0.1.
+// Fields are documented once, in visit() (`cdm config --markdown`).
 struct DynamicsEnsembleConfig : config::Section {
-  int members = 5;                  // ensemble size K
-  int hidden = 256;                 // width of each hidden layer
-  int layers = 3;                   // number of hidden layers
-  bool batch_norm = true;           // batch normalisation after each hidden layer (per member)
-  double dropout = 0.1;             // dropout probability after each hidden layer
-  bool learn_weights = true;        // learn the combination weights softmax(w̃); false = uniform
-  std::string sampling = "random_member";  // rollout next state: random_member | weighted_mean
+  int members = 5;
+  int hidden = 256;
+  int layers = 3;
+  bool batch_norm = true;
+  double dropout = 0.1;
+  bool learn_weights = true;
+  std::string sampling = "random_member";
   void visit(config::Visitor& v) override;
 };
 

@@ -9,10 +9,11 @@
 namespace cdm::models {
 
 // Optimiser settings of the model (Appendix C.2: Adam, lr 1e-3, gradient-norm clip 1.0).
+// Fields are documented once, in visit() (`cdm config --markdown`).
 struct OptimizerConfig : config::Section {
-  double lr = 1e-3;            // Adam learning rate
-  double weight_decay = 0.0;   // L2 weight decay (Adam)
-  double grad_clip = 1.0;      // gradient-norm clip; 0 = off
+  double lr = 1e-3;
+  double weight_decay = 0.0;
+  double grad_clip = 1.0;
   void visit(config::Visitor& v) override;
 };
 

@@ -59,7 +59,8 @@ torch::Tensor GaussianPolicyImpl::mean_action(const torch::Tensor& obs) {
 void GaussianPolicyImpl::act_into(const double* obs, double* action, bool deterministic) {
   torch::NoGradGuard no_grad;
   const int64_t n = options_.obs_dim, m = options_.act_dim;
-  const auto& weight = net_->parameters().front();
+  // A copy of the handle: parameters() returns a temporary vector.
+  const torch::Tensor weight = net_->parameters().front();
   if (weight.device().is_cpu() && weight.scalar_type() == torch::kFloat) {
     if (!obs_row_.defined()) {
       obs_row_ = torch::empty({1, n}, weight.options());

@@ -45,11 +45,16 @@ std::pair<torch::Tensor, torch::Tensor> mlp_forward_tangent(const torch::nn::Seq
 
 const torch::Tensor& MlpWorkspace::forward(const torch::nn::Sequential& mlp, const torch::Tensor& x) {
   if (torch::GradMode::is_enabled()) throw Error("MlpWorkspace: the workspace pass is not differentiable");
+  const auto children = mlp->children();
+  size_t linear_layers = 0;
+  for (const auto& child : children)
+    if (child->as<torch::nn::Linear>() != nullptr) ++linear_layers;
+  // Sized before any output is taken: a growing vector would move the outputs under `h`.
+  if (outputs_.size() < linear_layers) outputs_.resize(linear_layers);
   const torch::Tensor* h = &x;
   size_t layer = 0;
-  for (const auto& child : mlp->children()) {
+  for (const auto& child : children) {
     if (const auto* lin = child->as<torch::nn::Linear>()) {
-      if (outputs_.size() <= layer) outputs_.emplace_back();
       auto& out = outputs_[layer++];
       const int64_t rows = h->size(0), width = lin->weight.size(0);
       if (!out.defined() || out.size(0) != rows || out.size(1) != width || out.scalar_type() != h->scalar_type() ||

@@ -10,7 +10,7 @@
 #include "cdm/core/error.h"
 #include "experiments/bench_report.h"
 #include "experiments/commands/commands.h"
-#include "experiments/run.h"
+#include "cdm/core/atomic_file.h"
 
 namespace cdm::experiments {
 

@@ -5,8 +5,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "cdm/agents/agent.h"
 #include "cdm/core/device.h"
+#include "experiments/algorithms.h"
 #include "experiments/commands/commands.h"
 #include "experiments/run.h"
 
@@ -24,11 +24,11 @@ int run_eval(const EvalArgs& a, std::ostream& out) {
   auto cfg = load_run_config(a.run);
   if (!a.device.empty()) cfg.device = a.device;
   set_threads(cfg.threads);
-  agents::Agent agent(cfg, parse_device(cfg.device));
-  agent.load(checkpoint_path(a.run));
-  const auto r = agent.evaluate(a.episodes, a.seed);
+  const auto agent = make_algorithm(cfg.algo, cfg, parse_device(cfg.device));
+  agents::load_checkpoint(*agent, checkpoint_path(a.run));
+  const auto r = agent->evaluate(a.episodes, a.seed);
   out << fmt::format("{} {} iteration {} ({} env steps): return {:.2f} ± {:.2f} over {} episodes\n", cfg.algo,
-                     cfg.env.name, agent.iteration(), agent.env_steps(), r.mean, r.std, a.episodes);
+                     cfg.env.name, agent->iteration(), agent->env_steps(), r.mean, r.std, a.episodes);
   return 0;
 }
 

@@ -1,4 +1,4 @@
-// `cdm train`: train CDM (Algorithm 1) or SAC into a run directory.
+// `cdm train`: train a registered algorithm into a run directory.
 
 #include <ostream>
 
@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "cdm/core/error.h"
+#include "experiments/algorithms.h"
 #include "experiments/commands/commands.h"
 #include "experiments/presets.h"
 #include "experiments/run.h"
@@ -16,7 +17,7 @@ namespace {
 struct TrainArgs {
   std::string env;
   std::string algo;
-  std::string preset = "efficient";
+  std::string preset;
   std::string config_file;
   std::vector<std::string> sets;
   int64_t steps = 0;
@@ -28,16 +29,11 @@ struct TrainArgs {
 };
 
 int run_train(const TrainArgs& a, std::ostream& out) {
-  agents::TrainConfig cfg;
   std::string dir = a.out;
+  auto cfg = make_run_config("cdm");
   if (!a.resume) {
     if (a.env.empty()) throw ConfigError("--env is required (see `cdm envs`)");
-    cfg.env.name = a.env;
-    apply_preset(cfg, a.preset, a.env);
-    if (!a.config_file.empty()) config::load_file(cfg, a.config_file);
-    for (const auto& s : a.sets) config::apply_override(cfg, s);
-    cfg.env.name = a.env;
-    if (!a.algo.empty()) cfg.algo = a.algo;
+    cfg = resolve_config({a.algo, a.env, a.preset, a.config_file, a.sets});
     if (a.steps > 0) cfg.steps = a.steps;
     if (a.seed >= 0) cfg.seed = a.seed;
     if (!a.device.empty()) cfg.device = a.device;
@@ -62,12 +58,12 @@ int run_train(const TrainArgs& a, std::ostream& out) {
 
 void add_train_command(CLI::App& app, Action& action) {
   auto args = std::make_shared<TrainArgs>();
-  auto* cmd = app.add_subcommand("train", "Train CDM (Algorithm 1) or SAC on an environment into a run directory");
+  auto* cmd = app.add_subcommand("train", "Train an algorithm (CDM, SAC, ...) on an environment into a run directory");
   cmd->add_option("--env", args->env, "Environment name (see `cdm envs`)");
-  cmd->add_option("--algo", args->algo, "cdm (default) or sac")->check(CLI::IsMember({"cdm", "sac"}));
-  cmd->add_option("--preset", args->preset, "Preset of experiments/configs: efficient (default) or paper");
+  cmd->add_option("--algo", args->algo, "Algorithm (see `cdm algos`; default cdm)");
+  cmd->add_option("--preset", args->preset, "Preset of experiments/configs/<algo>: efficient (default) or paper");
   cmd->add_option("--config", args->config_file, "YAML config file applied after the preset");
-  cmd->add_option("--set", args->sets, "Config override key=value, e.g. --set schedule.eval_episodes=5 (repeatable)");
+  cmd->add_option("--set", args->sets, "Config override key=value, e.g. --set eval.episodes=5 (repeatable)");
   cmd->add_option("--steps", args->steps, "Env steps of the run (with --resume: extend to this many)")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   cmd->add_option("--seed", args->seed, "Seed of every random source")->check(CLI::Range(int64_t{0}, int64_t{1} << 62));

@@ -26,7 +26,7 @@ Dynamics linear_system(const torch::Tensor& A, const torch::Tensor& B) {
 
 DisplacementConfig disp(const std::string& form, const std::string& loop, double sigma = 0.01) {
   DisplacementConfig c;
-  c.form = form;
+  c.method = form;
   c.loop = loop;
   c.sigma = sigma;
   return c;

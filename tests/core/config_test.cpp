@@ -132,3 +132,29 @@ TEST(Config, MarkdownTableAndKeysListEveryField) {
 
 }  // namespace
 }  // namespace cdm::config
+
+namespace {
+struct Renamed : cdm::config::Section {
+  int method = 1;
+  void visit(cdm::config::Visitor& v) override {
+    v.field("method", method, "the new key", cdm::config::any());
+    v.renamed("old_method", "sub.method");
+  }
+};
+struct WithRenamed : cdm::config::Section {
+  Renamed sub;
+  void visit(cdm::config::Visitor& v) override { v.section("sub", sub, "a section"); }
+};
+}  // namespace
+
+TEST(Config, ARenamedKeyIsAnErrorNamingItsReplacement) {
+  WithRenamed c;
+  try {
+    cdm::config::apply_override(c, "sub.old_method=2");
+    FAIL();
+  } catch (const cdm::ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("'sub.old_method' was renamed: use 'sub.method'"));
+  }
+  cdm::config::apply_override(c, "sub.method=2");
+  EXPECT_EQ(c.sub.method, 2);
+}

@@ -21,7 +21,7 @@ nlohmann::json sample_results() {
                 "allocator": "jemalloc", "blas_kernel": "Haswell"},
     "benchmarks": [
       {"name": "BM_CdmIteration/pendulum", "run_type": "iteration", "real_time": 3.3, "time_unit": "s"},
-      {"name": "BM_MbpoIteration/pendulum", "run_type": "iteration", "real_time": 3000, "time_unit": "ms"},
+      {"name": "BM_CdmNoMetricIteration/pendulum", "run_type": "iteration", "real_time": 3000, "time_unit": "ms"},
       {"name": "BM_EnvStep/reacher", "run_type": "iteration", "real_time": 20, "time_unit": "us",
        "items_per_second": 49000},
       {"name": "BM_RawMjStep/reacher", "run_type": "iteration", "real_time": 20, "time_unit": "us",
@@ -61,7 +61,8 @@ TEST(BenchReport, TimesInMillisecondsAndAggregatesSkipped) {
 TEST(BenchReport, MarkdownHoldsTheRatiosThatTheResultsSupport) {
   const std::vector<experiments::PeerTiming> peer{{"ensemble_update", 17, 6, 48.0}, {"sac_update", 17, 6, 9.3}};
   const auto md = experiments::bench_report_markdown(sample_results(), peer);
-  EXPECT_THAT(md, HasSubstr("| CDM / MBPO-like iteration time, pendulum | 1.100 (3300 ms / 3000 ms) | ≤ 1.15 |"));
+  EXPECT_THAT(md, HasSubstr("| CDM / CDM without metric and contraction term, iteration time, pendulum | 1.100 "
+                            "(3300 ms / 3000 ms) | arithmetic floor ≈ 1.40 (pendulum) |"));
   EXPECT_THAT(md, HasSubstr("| env / raw mj_step steps per second, reacher | 0.980 | ≥ 0.95 |"));
   EXPECT_THAT(md, HasSubstr("| PyTorch-Python peer / CDM, ensemble_update n=17 m=6 | 3.00 (48.00 ms / 16.00 ms) | ≥ 4 |"));
   // No SAC benchmark in the results: no SAC row; no half_cheetah iteration either.

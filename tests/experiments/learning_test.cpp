@@ -58,7 +58,7 @@ TEST(Learning, ShortPendulumRunImprovesOverTheUntrainedPolicy) {
                         "--set", "schedule.warmup_steps=500", "--set", "schedule.iteration_steps=500",
                         "--set", "schedule.updates_per_step=3", "--set", "schedule.model_updates=100",
                         "--set", "schedule.metric_updates=20", "--set", "schedule.stability_every=4",
-                        "--set", "schedule.eval_every=1", "--set", "schedule.eval_episodes=5", "--set", "sac.hidden_width=64",
+                        "--set", "eval.every=1", "--set", "eval.episodes=5", "--set", "sac.hidden_width=64",
                         "--set", "model.hidden=64", "--set", "model.members=3", "--set", "metric.hidden=32"},
                        dir.path() / "run");
   const auto returns = eval_returns(dir.path() / "run");

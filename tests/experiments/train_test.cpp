@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cdm/core/config.h"
+#include "experiments/algorithms.h"
 #include "experiments/run.h"
 #include "tests/support/run_cli.h"
 #include "tests/support/temp_dir.h"
@@ -18,11 +19,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::vector<std::vector<std::string>> read_rows(const fs::path& csv) {
+std::vector<std::vector<std::string>> read_rows(const fs::path& csv, const std::string& algo = "cdm") {
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, experiments::kMetricsHeader);
+  const auto config = test::tiny_config("pendulum", algo);
+  EXPECT_EQ(line, experiments::metrics_header(*experiments::make_algorithm(algo, config, torch::kCPU)));
   std::vector<std::vector<std::string>> rows;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
@@ -67,8 +69,8 @@ TEST(TrainRun, WritesTheRunDirectory) {
   EXPECT_EQ(j["device"], "cpu");
   // The resolved config reloads to the same values.
   const auto back = experiments::load_run_config(dir.string());
-  EXPECT_EQ(back.schedule.iteration_steps, 100);
-  EXPECT_EQ(back.model.hidden, 32);
+  EXPECT_EQ(back.settings<agents::CdmSettings>().schedule.iteration_steps, 100);
+  EXPECT_EQ(back.settings<agents::CdmSettings>().model.hidden, 32);
   // A second run into the same directory is refused.
   EXPECT_THROW(experiments::train_run(cfg, o), InputError);
 }
@@ -85,10 +87,10 @@ TEST(TrainRun, ResumeContinuesMetricsWithoutDuplicates) {
   // A row logged after the last checkpoint (a process killed before it saved) is dropped on resume.
   {
     std::ofstream m(dir / "metrics.csv", std::ios::app);
-    m << "5,500,1.0,-1,0,,,,,,,,,,\n";
+    m << "5,500,1.0,-1,0,,,,,,,,,,,\n";
   }
   o.resume = true;
-  agents::TrainConfig more;
+  auto more = experiments::make_run_config("cdm");
   more.steps = 700;
   const auto s = experiments::train_run(more, o);
   EXPECT_EQ(s.env_steps, 700);
@@ -108,7 +110,7 @@ TEST(Cli, TrainAndEval) {
                           "schedule.warmup_steps=300", "--set", "schedule.iteration_steps=200", "--set",
                           "schedule.updates_per_step=1", "--set", "schedule.model_updates=3", "--set",
                           "schedule.metric_updates=3", "--set", "schedule.rollout_batch=50", "--set",
-                          "schedule.eval_every=1", "--set", "schedule.eval_episodes=1", "--set", "sac.hidden_width=16",
+                          "eval.every=1", "--set", "eval.episodes=1", "--set", "sac.hidden_width=16",
                           "--set", "model.hidden=16", "--set", "metric.hidden=8"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("final evaluation"));
@@ -139,11 +141,14 @@ TEST(Cli, TrainRejectsBadConfig) {
 }
 
 TEST(Readme, DocumentsEveryConfigKey) {
-  agents::TrainConfig cfg;
-  const auto table = config::markdown_table(cfg);
+  const auto tables = cdm::testing::run_cli({"config", "--markdown"});
+  ASSERT_EQ(tables.code, 0) << tables.err;
+  for (const auto& algo : experiments::algorithm_names()) {
+    EXPECT_THAT(tables.out, HasSubstr("`--algo " + algo + "`"));
+  }
   const auto readme = read_file(fs::path(CDM_SOURCE_DIR) / "README.md");
-  EXPECT_NE(readme.find(table), std::string::npos)
-      << "README.md's config table differs from `cdm config --markdown`; regenerate it";
+  EXPECT_NE(readme.find(tables.out), std::string::npos)
+      << "README.md's config tables differ from `cdm config --markdown`; regenerate them";
 }
 
 TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {
@@ -161,7 +166,7 @@ TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {
     m << "2,200,abc,xyz\n";
   }
   o.resume = true;
-  agents::TrainConfig more;
+  auto more = experiments::make_run_config("cdm");
   more.steps = 400;
   try {
     experiments::train_run(more, o);
@@ -170,8 +175,9 @@ TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {
     EXPECT_THAT(e.what(), HasSubstr("malformed row"));
   }
   // The checkpoint is untouched and still loads.
-  agents::Agent agent(experiments::load_run_config(dir.string()), torch::kCPU);
-  agent.load(experiments::checkpoint_path(dir.string()));
-  EXPECT_EQ(agent.env_steps(), 300);
+  const auto config = experiments::load_run_config(dir.string());
+  const auto agent = experiments::make_algorithm(config.algo, config, torch::kCPU);
+  agents::load_checkpoint(*agent, experiments::checkpoint_path(dir.string()));
+  EXPECT_EQ(agent->env_steps(), 300);
   EXPECT_THAT(read_file(dir / "metrics.csv"), HasSubstr(before));
 }

@@ -1,32 +1,45 @@
 #pragma once
-// A small, fast training config for tests of the agent and the run directory.
+// A small, fast training config for tests of the algorithms and the run directory.
 
-#include "cdm/agents/train_config.h"
+#include <string>
+
+#include "cdm/agents/cdm_agent.h"
+#include "cdm/agents/sac_agent.h"
+#include "experiments/algorithms.h"
 
 namespace cdm::test {
 
-inline agents::TrainConfig tiny_config(const std::string& env = "pendulum", const std::string& algo = "cdm") {
-  agents::TrainConfig c;
+inline agents::RunConfig tiny_config(const std::string& env = "pendulum", const std::string& algo = "cdm") {
+  auto c = experiments::make_run_config(algo);
   c.env.name = env;
-  c.algo = algo;
   c.steps = 600;
   c.device = "cpu";
-  auto& s = c.schedule;
-  s.warmup_steps = 300;
-  s.iteration_steps = 100;
-  s.updates_per_step = 1;
-  s.model_updates = 5;
-  s.metric_updates = 5;
-  s.batch_size = 64;
-  s.rollout_batch = 100;
-  s.eval_every = 1;
-  s.eval_episodes = 1;
-  s.stability_batch = 16;
-  c.sac.hidden_width = 32;
-  c.sac.batch_size = 64;
-  c.model.hidden = 32;
-  c.model.members = 3;
-  c.metric.hidden = 16;
+  c.eval.every = 1;
+  c.eval.episodes = 1;
+  auto off_policy = [](agents::OffPolicySchedule& s) {
+    s.warmup_steps = 300;
+    s.iteration_steps = 100;
+    s.updates_per_step = 1;
+  };
+  if (algo == "cdm") {
+    auto& a = c.settings<agents::CdmSettings>();
+    off_policy(a.schedule);
+    a.schedule.model_updates = 5;
+    a.schedule.metric_updates = 5;
+    a.schedule.batch_size = 64;
+    a.schedule.rollout_batch = 100;
+    a.schedule.stability_batch = 16;
+    a.sac.hidden_width = 32;
+    a.sac.batch_size = 64;
+    a.model.hidden = 32;
+    a.model.members = 3;
+    a.metric.hidden = 16;
+  } else if (algo == "sac") {
+    auto& a = c.settings<agents::SacSettings>();
+    off_policy(a.schedule);
+    a.sac.hidden_width = 32;
+    a.sac.batch_size = 64;
+  }
   return c;
 }
 

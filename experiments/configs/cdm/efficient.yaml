@@ -16,8 +16,9 @@ schedule:
   model_retain_iterations: 5
   real_ratio: 0.1
   stability_every: 4
-  eval_every: 1
-  eval_episodes: 10
+eval:
+  every: 1
+  episodes: 10
 sac:
   lr: 0.001
   grad_clip: 1.0

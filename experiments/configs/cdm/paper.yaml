@@ -15,9 +15,10 @@ schedule:
   rollout_horizon: 5
   model_retain_iterations: 10
   real_ratio: 0.5
-  eval_every: 1
-  eval_episodes: 10
   replay_capacity: 1000000
+eval:
+  every: 1
+  episodes: 10
 sac:
   lr: 0.001
   batch_size: 256

@@ -1,0 +1,66 @@
+#include "cdm/agents/algorithm.h"
+
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "cdm/core/atomic_file.h"
+
+namespace cdm::agents {
+
+double IterationStats::value(const std::string& name) const {
+  for (const auto& [key, v] : values)
+    if (key == name) return v;
+  throw Error(fmt::format("iteration statistics have no column '{}'", name));
+}
+
+void save_checkpoint(const Algorithm& algorithm, const std::string& path) {
+  torch::serialize::OutputArchive ar, inner;
+  ar.write("fingerprint", c10::IValue(algorithm.fingerprint()));
+  ar.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
+  algorithm.save(inner);
+  ar.write("algorithm", inner);
+  write_file_atomic(path, [&ar](const std::string& tmp) {
+    try {
+      ar.save_to(tmp);
+    } catch (const c10::Error& e) {
+      throw Error(fmt::format("cannot write checkpoint '{}': {}", tmp, e.what_without_backtrace()));
+    }
+  });
+}
+
+void load_checkpoint(Algorithm& algorithm, const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(fmt::format("checkpoint '{}' does not exist", path));
+  torch::serialize::InputArchive ar;
+  try {
+    ar.load_from(path);
+  } catch (const c10::Error& e) {
+    throw InputError(
+        fmt::format("checkpoint '{}' is corrupt or not a CDM checkpoint: {}", path, e.what_without_backtrace()));
+  }
+  try {
+    c10::IValue fp;
+    if (!ar.try_read("fingerprint", fp) || !fp.isString()) {
+      throw InputError(fmt::format("checkpoint '{}' is not a CDM checkpoint (no fingerprint)", path));
+    }
+    if (fp.toStringRef() != algorithm.fingerprint()) {
+      throw InputError(fmt::format("checkpoint '{}' does not match this run: it holds [{}], the run is [{}]", path,
+                                   fp.toStringRef(), algorithm.fingerprint()));
+    }
+    torch::Tensor torch_rng;
+    torch::serialize::InputArchive inner;
+    ar.read("torch_rng", torch_rng);
+    ar.read("algorithm", inner);
+    algorithm.load(inner);
+    auto gen = at::detail::getDefaultCPUGenerator();
+    gen.set_state(torch_rng);
+  } catch (const InputError&) {
+    throw;
+  } catch (const c10::Error& e) {
+    throw InputError(fmt::format("checkpoint '{}' is incomplete or corrupt: {}", path, e.what_without_backtrace()));
+  } catch (const Error& e) {
+    throw InputError(fmt::format("checkpoint '{}' is incomplete or corrupt: {}", path, e.what()));
+  }
+}
+
+}  // namespace cdm::agents

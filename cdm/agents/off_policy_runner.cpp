@@ -1,0 +1,179 @@
+#include "cdm/agents/off_policy_runner.h"
+
+#include <cmath>
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "envs/registry.h"
+
+namespace cdm::agents {
+namespace {
+
+constexpr uint64_t kStreamEnv = 1, kStreamAgent = 2;
+
+// Seeds LibTorch before anything else of the runner's owner is made.
+const RunConfig& seeded(const RunConfig& run) {
+  seed_torch(static_cast<uint64_t>(run.seed));
+  return run;
+}
+
+}  // namespace
+
+void OffPolicySchedule::visit(config::Visitor& v) {
+  v.field("warmup_steps", warmup_steps, "env steps with uniformly random actions before learning starts",
+          config::at_least(0));
+  v.field("iteration_steps", iteration_steps, "env steps collected per iteration", config::at_least(1));
+  v.field("updates_per_step", updates_per_step, "policy/critic updates after each collected env step",
+          config::closed(0, 1000));
+  v.field("policy_updates", policy_updates, "policy/critic updates at the end of each iteration",
+          config::closed(0, 1000000));
+  v.field("replay_capacity", replay_capacity, "real transitions kept in the replay buffer",
+          config::closed(1, 100000000));
+  v.renamed("eval_every", "eval.every");
+  v.renamed("eval_episodes", "eval.episodes");
+  v.renamed("checkpoint_every", "eval.checkpoint_every");
+}
+
+OffPolicyRunner::OffPolicyRunner(const RunConfig& run, const OffPolicySchedule& schedule)
+    : env_options_(seeded(run).env),
+      schedule_(schedule),
+      total_steps_(run.steps),
+      env_(envs::make_env(run.env)),
+      replay_(env_->spec().obs_dim, env_->spec().act_dim, std::min(schedule.replay_capacity, run.steps)),
+      rng_(derive_seed(static_cast<uint64_t>(run.seed), kStreamAgent)) {
+  env_->seed(derive_seed(static_cast<uint64_t>(run.seed), kStreamEnv));
+  const auto& spec = env_->spec();
+  obs_.resize(static_cast<size_t>(spec.obs_dim));
+  next_obs_.resize(obs_.size());
+  action_.resize(static_cast<size_t>(spec.act_dim));
+  env_->reset_into(obs_.data());
+}
+
+envs::StepInfo OffPolicyRunner::collect_step(const Policy& policy) {
+  const auto& spec = env_->spec();
+  if (env_steps_ < schedule_.warmup_steps) {
+    for (int j = 0; j < spec.act_dim; ++j) action_[j] = rng_.uniform(spec.act_low[j], spec.act_high[j]);
+  } else {
+    policy(obs_.data(), action_.data());
+  }
+  const auto info = env_->step_into(action_.data(), next_obs_.data());
+  replay_.add(obs_.data(), action_.data(), info.reward, next_obs_.data(), info.terminated);
+  episode_return_ += info.reward;
+  ++env_steps_;
+  if (info.terminated || info.truncated) {
+    finished_return_sum_ += episode_return_;
+    ++finished_episodes_;
+    episode_return_ = 0.0;
+    env_->reset_into(obs_.data());
+  } else {
+    obs_.swap(next_obs_);
+  }
+  return info;
+}
+
+void OffPolicyRunner::collect_iteration(const Policy& policy, int64_t ready_at,
+                                        const std::function<void()>& after_step) {
+  for (int64_t i = 0; i < schedule_.iteration_steps && env_steps_ < total_steps_; ++i) {
+    collect_step(policy);
+    if (env_steps_ >= ready_at && after_step) after_step();
+  }
+}
+
+double OffPolicyRunner::take_train_return() {
+  const double r = finished_episodes_ > 0 ? finished_return_sum_ / finished_episodes_ : std::nan("");
+  finished_return_sum_ = 0.0;
+  finished_episodes_ = 0;
+  return r;
+}
+
+EvalResult OffPolicyRunner::evaluate(const Policy& deterministic, int episodes, uint64_t seed) const {
+  if (episodes < 1) throw Error(fmt::format("evaluation needs at least one episode, got {}", episodes));
+  auto env = envs::make_env(env_options_);
+  env->seed(seed);
+  const auto& spec = env->spec();
+  std::vector<double> obs(static_cast<size_t>(spec.obs_dim)), act(static_cast<size_t>(spec.act_dim));
+  EvalResult r;
+  for (int e = 0; e < episodes; ++e) {
+    env->reset_into(obs.data());
+    double total = 0.0;
+    for (;;) {
+      deterministic(obs.data(), act.data());
+      const auto info = env->step_into(act.data(), obs.data());
+      total += info.reward;
+      if (info.terminated || info.truncated) break;
+    }
+    r.returns.push_back(total);
+  }
+  double sum = 0.0, sq = 0.0;
+  for (double x : r.returns) sum += x;
+  r.mean = sum / episodes;
+  for (double x : r.returns) sq += (x - r.mean) * (x - r.mean);
+  r.std = std::sqrt(sq / episodes);
+  return r;
+}
+
+void OffPolicyRunner::check_finite(const char* what, double value) const {
+  if (!std::isfinite(value)) {
+    throw DivergenceError(fmt::format("{} is not finite ({}) at iteration {}", what, value, iteration_ + 1));
+  }
+}
+
+void OffPolicyRunner::check_parameters(const char* owner, const torch::nn::Module& module) const {
+  for (const auto& p : module.named_parameters()) {
+    if (!torch::isfinite(p.value()).all().item<bool>()) {
+      throw DivergenceError(
+          fmt::format("parameter {}.{} is not finite at iteration {}", owner, p.key(), iteration_ + 1));
+    }
+  }
+}
+
+void OffPolicyRunner::save(torch::serialize::OutputArchive& archive) const {
+  archive.write("counters", torch::tensor({env_steps_, iteration_}));
+  archive.write("rng", rng_state_to_tensor(rng_.state()));
+  torch::serialize::OutputArchive replay;
+  replay_.save(replay);
+  archive.write("replay", replay);
+}
+
+void OffPolicyRunner::load(torch::serialize::InputArchive& archive) {
+  torch::Tensor counters, rng;
+  torch::serialize::InputArchive replay;
+  archive.read("counters", counters);
+  archive.read("rng", rng);
+  archive.read("replay", replay);
+  if (counters.numel() != 2) throw Error("checkpoint: malformed runner counters");
+  const auto rng_state = rng_state_from_tensor(rng);
+  replay_.load(replay);
+  env_steps_ = counters[0].item<int64_t>();
+  iteration_ = counters[1].item<int64_t>();
+  rng_.set_state(rng_state);
+  // The episode in progress at the checkpoint is not stored: collection restarts with a new episode.
+  episode_return_ = finished_return_sum_ = 0.0;
+  finished_episodes_ = 0;
+  env_->reset_into(obs_.data());
+}
+
+torch::Tensor rng_state_to_tensor(const Rng::State& s) {
+  auto t = torch::zeros({6}, torch::kLong);
+  for (int i = 0; i < 4; ++i) t[i] = static_cast<int64_t>(s.s[static_cast<size_t>(i)]);
+  t[4] = s.has_spare ? 1 : 0;
+  int64_t bits = 0;
+  std::memcpy(&bits, &s.spare, sizeof bits);
+  t[5] = bits;
+  return t;
+}
+
+Rng::State rng_state_from_tensor(const torch::Tensor& t) {
+  if (!t.defined() || t.numel() != 6 || t.scalar_type() != torch::kLong) {
+    throw Error("checkpoint: malformed random-generator state");
+  }
+  Rng::State s;
+  for (int i = 0; i < 4; ++i) s.s[static_cast<size_t>(i)] = static_cast<uint64_t>(t[i].item<int64_t>());
+  s.has_spare = t[4].item<int64_t>() != 0;
+  const int64_t bits = t[5].item<int64_t>();
+  std::memcpy(&s.spare, &bits, sizeof bits);
+  return s;
+}
+
+}  // namespace cdm::agents

@@ -1,0 +1,103 @@
+#pragma once
+// The part of every replay-buffer algorithm that meets the environment: warm-up with uniform
+// actions, collection with the algorithm's (stochastic) policy into the replay buffer, episode
+// bookkeeping, evaluation with its deterministic policy, NaN/Inf checks naming the iteration, and
+// its own checkpoint state (replay buffer, random stream, counters).
+//
+// A time-limit truncation is stored as not terminal (the Bellman target bootstraps through it);
+// a terminating step is stored as terminal.
+
+#include <algorithm>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "cdm/agents/algorithm.h"
+#include "cdm/agents/run_config.h"
+#include "cdm/core/config.h"
+#include "cdm/core/random.h"
+#include "cdm/data/replay_buffer.h"
+#include "envs/env.h"
+
+namespace cdm::agents {
+
+// When data is collected and when the learner updates (config section `schedule`): one iteration
+// collects `iteration_steps` env steps with `updates_per_step` updates after each (once learning
+// has started), then `policy_updates` more. Algorithms with more work per iteration extend it.
+struct OffPolicySchedule : config::Section {
+  int64_t warmup_steps = 1000;
+  int64_t iteration_steps = 250;
+  int updates_per_step = 10;
+  int policy_updates = 0;
+  int64_t replay_capacity = 1000000;
+  void visit(config::Visitor& v) override;
+};
+
+class OffPolicyRunner {
+ public:
+  // A policy writes the action (act_dim values, native units) for one observation.
+  using Policy = std::function<void(const double* obs, double* action)>;
+
+  // Seeds LibTorch's generator with the run's seed (so that networks made after the runner are
+  // initialised reproducibly), makes the environment through the registry and the replay buffer
+  // (capacity min(replay_capacity, steps)), and resets the environment.
+  OffPolicyRunner(const RunConfig& run, const OffPolicySchedule& schedule);
+
+  // One env step: uniform random actions during the warm-up, `policy` after it. Stores the
+  // transition; at the end of an episode records its return and resets.
+  envs::StepInfo collect_step(const Policy& policy);
+  // One iteration's collection: up to iteration_steps env steps (never beyond the run's steps);
+  // after each step, once the buffer holds at least `ready_at` transitions, calls `after_step`.
+  void collect_iteration(const Policy& policy, int64_t ready_at, const std::function<void()>& after_step);
+  // Mean return of the training episodes finished since the last call (NaN if none).
+  double take_train_return();
+  // Ends an iteration (counts it).
+  void finish_iteration() { ++iteration_; }
+
+  // Returns of `deterministic` over `episodes` episodes of a fresh environment seeded by `seed`.
+  EvalResult evaluate(const Policy& deterministic, int episodes, uint64_t seed) const;
+
+  // DivergenceError naming `what` and the current iteration when `value` is NaN or infinite.
+  void check_finite(const char* what, double value) const;
+  // DivergenceError naming `owner`, the parameter and the iteration when a parameter is not finite.
+  void check_parameters(const char* owner, const torch::nn::Module& module) const;
+
+  // The env step from which learning runs: after the warm-up, with at least `min_size` transitions.
+  int64_t ready_at(int64_t min_size) const { return std::max(schedule_.warmup_steps, min_size); }
+
+  int64_t env_steps() const { return env_steps_; }
+  // Iterations finished so far.
+  int64_t iteration() const { return iteration_; }
+  int64_t total_steps() const { return total_steps_; }
+  const envs::EnvSpec& spec() const { return env_->spec(); }
+  envs::Env& env() { return *env_; }
+  data::ReplayBuffer& replay() { return replay_; }
+  const data::ReplayBuffer& replay() const { return replay_; }
+  // The run's stream for the algorithm's own draws (batch indices, rollout start states).
+  Rng& rng() { return rng_; }
+
+  // Counters, random stream and replay buffer. After load() a new episode starts.
+  void save(torch::serialize::OutputArchive& archive) const;
+  void load(torch::serialize::InputArchive& archive);
+
+ private:
+  envs::EnvOptions env_options_;
+  OffPolicySchedule schedule_;
+  int64_t total_steps_;
+  std::unique_ptr<envs::Env> env_;
+  data::ReplayBuffer replay_;
+  Rng rng_;
+  std::vector<double> obs_, next_obs_, action_;
+  double episode_return_ = 0.0, finished_return_sum_ = 0.0;
+  int finished_episodes_ = 0;
+  int64_t env_steps_ = 0, iteration_ = 0;
+};
+
+// Random-generator state <-> a [6] int64 tensor, for checkpoints.
+torch::Tensor rng_state_to_tensor(const Rng::State& s);
+Rng::State rng_state_from_tensor(const torch::Tensor& t);
+
+}  // namespace cdm::agents

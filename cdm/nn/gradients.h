@@ -1,0 +1,18 @@
+#pragma once
+// Gradient utilities shared by every learner.
+
+#include <vector>
+
+#include <torch/torch.h>
+
+namespace cdm::nn {
+
+// Scales the gradients of `params` so that their global L2 norm is at most `max_norm`
+// (coefficient min(1, max_norm / (‖g‖ + 1e-6)), as torch.nn.utils.clip_grad_norm_); parameters
+// without a gradient are skipped; max_norm ≤ 0 does nothing. No host synchronisation.
+void clip_grad_norm(const std::vector<torch::Tensor>& params, double max_norm);
+
+// Sets every gradient of `params` to undefined.
+void set_grads_to_none(const std::vector<torch::Tensor>& params);
+
+}  // namespace cdm::nn

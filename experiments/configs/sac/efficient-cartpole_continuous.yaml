@@ -1,0 +1,3 @@
+# CartPole: the faster-moving target critics of CDM's CartPole preset.
+sac:
+  tau: 0.01

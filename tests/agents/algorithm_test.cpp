@@ -1,0 +1,117 @@
+// The algorithm family through the registry: every algorithm trains, evaluates and round-trips a
+// checkpoint; checkpoints are not interchangeable between algorithms.
+
+#include <cmath>
+#include <filesystem>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "experiments/algorithms.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_config.h"
+
+using namespace cdm;
+using ::testing::HasSubstr;
+
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A config small enough to train several iterations of any registered algorithm in seconds.
+agents::RunConfig short_config(const std::string& algo) {
+  auto c = test::tiny_config("pendulum", algo);
+  c.steps = 400;
+  return c;
+}
+
+}  // namespace
+
+TEST(Registry, ListsEveryAlgorithm) {
+  const auto names = experiments::algorithm_names();
+  // The built-in ones first (a test may have registered more after them).
+  ASSERT_GE(names.size(), 2u);
+  EXPECT_EQ(names[0], "cdm");
+  EXPECT_EQ(names[1], "sac");
+  for (const auto& e : experiments::algorithms()) EXPECT_FALSE(e.description.empty()) << e.name;
+  const auto msg = error_of([] { experiments::make_run_config("nosuch"); });
+  EXPECT_THAT(msg, HasSubstr("unknown algorithm 'nosuch'"));
+  EXPECT_THAT(msg, HasSubstr("cdm, sac"));
+}
+
+TEST(Registry, EveryAlgorithmTrainsAndRoundTripsACheckpoint) {
+  cdm::testing::TempDir dir;
+  for (const auto& name : experiments::algorithm_names()) {
+    SCOPED_TRACE(name);
+    const auto config = short_config(name);
+    auto a = experiments::make_algorithm(name, config, torch::kCPU);
+    EXPECT_EQ(a->name(), name);
+    agents::IterationStats s;
+    while (a->env_steps() < 400) s = a->iterate();
+    EXPECT_EQ(s.iteration, 4);
+    ASSERT_EQ(s.values.size(), a->stat_columns().size());
+    EXPECT_TRUE(std::isfinite(s.value("q_loss")));
+    const auto ev = a->evaluate(1, 5);
+    a->after_evaluation(ev);
+    const auto path = (dir.path() / (name + ".pt")).string();
+    agents::save_checkpoint(*a, path);
+
+    auto b = experiments::make_algorithm(name, config, torch::kCPU);
+    agents::load_checkpoint(*b, path);
+    EXPECT_EQ(b->env_steps(), a->env_steps());
+    EXPECT_EQ(b->iteration(), a->iteration());
+    EXPECT_EQ(b->fingerprint(), a->fingerprint());
+    // The restored policy acts as the saved one.
+    EXPECT_EQ(b->evaluate(1, 9).mean, a->evaluate(1, 9).mean);
+    // And training goes on from the restored counters.
+    EXPECT_EQ(b->iterate().iteration, 5);
+  }
+}
+
+TEST(Registry, ACheckpointOfOneAlgorithmIsRefusedByAnother) {
+  cdm::testing::TempDir dir;
+  const auto path = (dir.path() / "sac.pt").string();
+  auto sac = experiments::make_algorithm("sac", short_config("sac"), torch::kCPU);
+  sac->iterate();
+  agents::save_checkpoint(*sac, path);
+  auto cdm_agent = experiments::make_algorithm("cdm", short_config("cdm"), torch::kCPU);
+  const auto msg = error_of([&] { agents::load_checkpoint(*cdm_agent, path); });
+  EXPECT_THAT(msg, HasSubstr("does not match"));
+  EXPECT_THAT(msg, HasSubstr("algo=sac"));
+  EXPECT_THAT(msg, HasSubstr("algo=cdm"));
+  EXPECT_EQ(cdm_agent->env_steps(), 0);  // nothing changed
+}
+
+TEST(Registry, SettingsBelongToTheirAlgorithm) {
+  auto sac = experiments::make_run_config("sac");
+  // SAC has no model: its config has no such key.
+  EXPECT_THAT(error_of([&] { config::apply_override(sac, "model.members=3"); }),
+              HasSubstr("unknown config key 'model'"));
+  EXPECT_THAT(error_of([&] { sac.settings<agents::CdmSettings>(); }), HasSubstr("another algorithm"));
+  // A config whose `algo` names another algorithm than its settings is refused.
+  sac.algo = "cdm";
+  EXPECT_THAT(error_of([&] { config::validate_all(sac); }), HasSubstr("settings of 'sac'"));
+  EXPECT_THAT(error_of([&] { experiments::make_algorithm("cdm", experiments::make_run_config("sac"), torch::kCPU); }),
+              HasSubstr("of algorithm 'sac'"));
+}
+
+TEST(Registry, AlgorithmsCanBeRegisteredFromOutside) {
+  auto e = experiments::find_algorithm("sac");
+  e.name = "sac_copy";
+  experiments::register_algorithm(e);
+  EXPECT_THROW(experiments::register_algorithm(e), ConfigError);  // taken
+  EXPECT_THROW(experiments::register_algorithm(experiments::find_algorithm("sac")), ConfigError);
+  const auto c = experiments::make_run_config("sac_copy");
+  EXPECT_EQ(c.algo, "sac_copy");
+  EXPECT_NO_THROW(experiments::make_algorithm("sac_copy", c, torch::kCPU));
+  EXPECT_TRUE(experiments::unregister_algorithm("sac_copy"));
+  EXPECT_FALSE(experiments::unregister_algorithm("sac"));  // built in
+  EXPECT_THROW(experiments::make_run_config("sac_copy"), ConfigError);
+}

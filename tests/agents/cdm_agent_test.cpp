@@ -1,0 +1,175 @@
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cdm/agents/cdm_agent.h"
+#include "experiments/algorithms.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/tiny_config.h"
+
+using namespace cdm;
+using agents::CdmAgent;
+using ::testing::HasSubstr;
+
+namespace {
+
+// A CDM agent made through the registry.
+struct Cdm {
+  std::unique_ptr<agents::Algorithm> algorithm;
+  CdmAgent& agent;
+  explicit Cdm(const agents::RunConfig& c)
+      : algorithm(experiments::make_algorithm("cdm", c, torch::kCPU)),
+        agent(dynamic_cast<CdmAgent&>(*algorithm)) {}
+  CdmAgent* operator->() { return &agent; }
+};
+
+std::vector<torch::Tensor> all_parameters(CdmAgent& a) {
+  std::vector<torch::Tensor> out;
+  for (auto& p : a.learner().policy()->parameters()) out.push_back(p.detach().clone());
+  for (auto& p : a.learner().critic()->parameters()) out.push_back(p.detach().clone());
+  for (auto& p : a.learner().target_critic()->parameters()) out.push_back(p.detach().clone());
+  for (auto& p : a.model()->parameters()) out.push_back(p.detach().clone());
+  for (auto& b : a.model()->buffers()) out.push_back(b.detach().clone());
+  for (auto& p : a.metric()->parameters()) out.push_back(p.detach().clone());
+  return out;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(CdmAgent, IterationsAdvanceCountersAndReportLosses) {
+  Cdm c(test::tiny_config());
+  auto& agent = c.agent;
+  auto s = agent.iterate();
+  EXPECT_EQ(s.env_steps, 100);
+  EXPECT_TRUE(std::isnan(s.value("dynamics_loss")));  // still warming up
+  agent.iterate();
+  s = agent.iterate();
+  EXPECT_EQ(s.iteration, 3);
+  EXPECT_EQ(agent.env_steps(), 300);
+  EXPECT_TRUE(std::isfinite(s.value("dynamics_loss")));
+  EXPECT_TRUE(std::isfinite(s.value("metric_loss")));
+  EXPECT_GE(s.value("contraction_rate"), 0.0);
+  EXPECT_LE(s.value("contraction_rate"), 1.0);
+  EXPECT_GE(s.value("metric_condition"), 1.0);
+  s = agent.iterate();
+  EXPECT_TRUE(std::isfinite(s.value("q_loss")));
+  EXPECT_TRUE(std::isfinite(s.value("stability_loss")));
+  EXPECT_GT(s.value("stability_loss"), 0.0);
+  ASSERT_EQ(s.values.size(), agent.stat_columns().size());
+  for (size_t i = 0; i < s.values.size(); ++i) EXPECT_EQ(s.values[i].first, agent.stat_columns()[i]);
+  const auto ev = agent.evaluate(2, 7);
+  EXPECT_EQ(ev.returns.size(), 2u);
+  EXPECT_LE(ev.mean, 0.0);
+}
+
+TEST(CdmAgent, StabilityTermJoinsOnlyEveryKthUpdate) {
+  auto config = test::tiny_config();
+  // No SAC update of the fourth iteration has a count divisible by it.
+  config.settings<agents::CdmSettings>().schedule.stability_every = 1000;
+  Cdm c(config);
+  auto& agent = c.agent;
+  for (int i = 0; i < 3; ++i) agent.iterate();
+  const int64_t before = agent.learner().updates();
+  const auto s = agent.iterate();
+  ASSERT_GT(agent.learner().updates(), before);
+  ASSERT_LT(agent.learner().updates(), 1000);
+  EXPECT_TRUE(std::isfinite(s.value("q_loss")));
+  EXPECT_EQ(s.value("stability_loss"), 0.0);  // with stability_every = 1 the same run gives > 0 (test above)
+}
+
+TEST(CdmAgent, CheckpointRoundTripRestoresEverything) {
+  cdm::testing::TempDir dir;
+  const std::string path = (dir.path() / "a.pt").string();
+  Cdm ca(test::tiny_config());
+  auto& a = ca.agent;
+  for (int i = 0; i < 4; ++i) a.iterate();
+  a.after_evaluation({-500, 0, {}});
+  a.after_evaluation({-600, 0, {}});
+  agents::save_checkpoint(a, path);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  Cdm cb(test::tiny_config());
+  auto& b = cb.agent;
+  agents::load_checkpoint(b, path);
+  EXPECT_EQ(b.env_steps(), a.env_steps());
+  EXPECT_EQ(b.iteration(), a.iteration());
+  EXPECT_EQ(b.beta_stab(), a.beta_stab());
+  EXPECT_EQ(b.replay().size(), a.replay().size());
+  const auto pa = all_parameters(a), pb = all_parameters(b);
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << i;
+  // Training continues from the restored counters.
+  const auto sb = b.iterate();
+  EXPECT_EQ(sb.env_steps, 500);
+  EXPECT_EQ(sb.iteration, 5);
+}
+
+TEST(CdmAgent, InterruptedCheckpointWriteKeepsThePreviousOne) {
+  cdm::testing::TempDir dir;
+  const std::string path = (dir.path() / "a.pt").string();
+  Cdm a(test::tiny_config());
+  for (int i = 0; i < 3; ++i) a->iterate();
+  agents::save_checkpoint(a.agent, path);
+  // A write killed half-way leaves only a partial temporary file.
+  {
+    std::ofstream tmp(path + ".tmp", std::ios::binary);
+    tmp << "PK\x03\x04 partial";
+  }
+  Cdm b(test::tiny_config());
+  agents::load_checkpoint(b.agent, path);
+  EXPECT_EQ(b->env_steps(), 300);
+  // The next save replaces the stale temporary file.
+  b->iterate();
+  agents::save_checkpoint(b.agent, path);
+  Cdm c(test::tiny_config());
+  agents::load_checkpoint(c.agent, path);
+  EXPECT_EQ(c->env_steps(), 400);
+}
+
+TEST(CdmAgent, CorruptOrMismatchedCheckpointIsAClearError) {
+  cdm::testing::TempDir dir;
+  const std::string path = (dir.path() / "a.pt").string();
+  Cdm a(test::tiny_config());
+  a->iterate();
+  agents::save_checkpoint(a.agent, path);
+  Cdm other_env(test::tiny_config("cartpole_continuous"));
+  EXPECT_THAT(error_of([&] { agents::load_checkpoint(other_env.agent, path); }), HasSubstr("does not match"));
+  auto wide = test::tiny_config();
+  wide.settings<agents::CdmSettings>().model.hidden = 64;
+  Cdm other_size(wide);
+  EXPECT_THAT(error_of([&] { agents::load_checkpoint(other_size.agent, path); }), HasSubstr("does not match"));
+  {
+    std::ofstream f((dir.path() / "bad.pt").string(), std::ios::binary);
+    f << "not a checkpoint at all";
+  }
+  EXPECT_THAT(error_of([&] { agents::load_checkpoint(a.agent, (dir.path() / "bad.pt").string()); }),
+              HasSubstr("corrupt"));
+  EXPECT_THAT(error_of([&] { agents::load_checkpoint(a.agent, (dir.path() / "missing.pt").string()); }),
+              HasSubstr("does not exist"));
+  // Truncated file.
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+  EXPECT_THAT(error_of([&] { agents::load_checkpoint(a.agent, path); }), HasSubstr("corrupt"));
+}
+
+TEST(CdmAgent, NonFiniteParameterStopsTheRunNamingIt) {
+  Cdm c(test::tiny_config());
+  auto& agent = c.agent;
+  for (int i = 0; i < 3; ++i) agent.iterate();
+  {
+    torch::NoGradGuard g;
+    agent.learner().policy()->parameters()[0].view({-1})[0] = NAN;
+  }
+  const auto msg = error_of([&] { agent.iterate(); });
+  EXPECT_THAT(msg, HasSubstr("not finite"));
+  EXPECT_THAT(msg, HasSubstr("iteration 4"));
+}

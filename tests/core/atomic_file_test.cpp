@@ -1,0 +1,50 @@
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cdm/core/atomic_file.h"
+#include "cdm/core/error.h"
+#include "tests/support/temp_dir.h"
+
+using namespace cdm;
+namespace fs = std::filesystem;
+
+namespace {
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST(AtomicFile, ReplacesTheFileAndLeavesNoTemporary) {
+  cdm::testing::TempDir dir;
+  const auto path = (dir.path() / "a.txt").string();
+  write_text_atomic(path, "one");
+  write_text_atomic(path, "two");
+  EXPECT_EQ(read(path), "two");
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST(AtomicFile, AFailedWriteKeepsTheOldFileAndNamesIt) {
+  cdm::testing::TempDir dir;
+  const auto path = (dir.path() / "a.txt").string();
+  write_text_atomic(path, "old");
+  try {
+    write_file_atomic(path, [](const std::string& tmp) {
+      std::ofstream(tmp) << "half";
+      throw std::runtime_error("disk full");
+    });
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("a.txt.tmp"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("disk full"));
+  }
+  EXPECT_EQ(read(path), "old");
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_THROW(write_text_atomic((dir.path() / "no" / "such" / "dir.txt").string(), "x"), Error);
+}
