@@ -266,9 +266,9 @@ void CdmAgent::load(torch::serialize::InputArchive& archive) {
   sac_->load(sac);
   runner_.load(runner);
   model_->load(model);
-  model_trainer_->optimizer().load(model_opt);
+  model_trainer_->optimizer().load(model_opt, "model_optim");
   metric_->load(metric);
-  metric_learner_->optimizer().load(metric_opt);
+  metric_learner_->optimizer().load(metric_opt, "metric_optim");
   rollouts_.load(rollouts);
   model_->eval();
   model_trainings_ = counters[0].item<int64_t>();

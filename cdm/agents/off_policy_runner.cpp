@@ -56,6 +56,12 @@ envs::StepInfo OffPolicyRunner::collect_step(const Policy& policy) {
     for (int j = 0; j < spec.act_dim; ++j) action_[j] = rng_.uniform(spec.act_low[j], spec.act_high[j]);
   } else {
     policy(obs_.data(), action_.data());
+    for (int j = 0; j < spec.act_dim; ++j) {
+      if (!std::isfinite(action_[j])) {
+        throw DivergenceError(fmt::format("the policy's action is not finite ({}) at env step {}, iteration {}",
+                                          action_[j], env_steps_ + 1, iteration_ + 1));
+      }
+    }
   }
   const auto info = env_->step_into(action_.data(), next_obs_.data());
   replay_.add(obs_.data(), action_.data(), info.reward, next_obs_.data(), info.terminated);

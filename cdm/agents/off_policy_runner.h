@@ -46,8 +46,9 @@ class OffPolicyRunner {
   // (capacity min(replay_capacity, steps)), and resets the environment.
   OffPolicyRunner(const RunConfig& run, const OffPolicySchedule& schedule);
 
-  // One env step: uniform random actions during the warm-up, `policy` after it. Stores the
-  // transition; at the end of an episode records its return and resets.
+  // One env step: uniform random actions during the warm-up, `policy` after it (a non-finite action
+  // is a DivergenceError naming the step and the iteration). Stores the transition; at the end of
+  // an episode records its return and resets.
   envs::StepInfo collect_step(const Policy& policy);
   // One iteration's collection: up to iteration_steps env steps (never beyond the run's steps);
   // after each step, once the buffer holds at least `ready_at` transitions, calls `after_step`.

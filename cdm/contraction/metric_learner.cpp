@@ -1,5 +1,7 @@
 #include "cdm/contraction/metric_learner.h"
 
+#include "cdm/nn/gradients.h"
+
 namespace cdm::contraction {
 
 MetricLearner::MetricLearner(models::ContractionMetric metric, const models::OptimizerConfig& optimizer,
@@ -8,7 +10,7 @@ MetricLearner::MetricLearner(models::ContractionMetric metric, const models::Opt
       opt_config_(optimizer),
       loss_(loss),
       disp_(displacement),
-      optimizer_(metric_->parameters(), torch::optim::AdamOptions(optimizer.lr).weight_decay(optimizer.weight_decay)) {}
+      optimizer_(metric_->parameters(), models::adam_options(optimizer)) {}
 
 MetricUpdateStats MetricLearner::update(const Dynamics& f, const Controller& controller, const torch::Tensor& x,
                                         const torch::Tensor& act, const Tangents& tangents) {
@@ -21,7 +23,7 @@ MetricUpdateStats MetricLearner::update(const Dynamics& f, const Controller& con
   if (!metric_->config().fixed_identity) {
     optimizer_.zero_grad();
     l.total.backward();
-    models::clip_grad_norm(metric_->parameters(), opt_config_.grad_clip);
+    nn::clip_grad_norm(optimizer_.parameters(), opt_config_.grad_clip);
     optimizer_.step();
   }
   ++updates_;

@@ -10,6 +10,7 @@
 #include "cdm/contraction/losses.h"
 #include "cdm/models/contraction_metric.h"
 #include "cdm/models/ensemble_trainer.h"
+#include "cdm/nn/adam.h"
 
 namespace cdm::contraction {
 
@@ -33,14 +34,14 @@ class MetricLearner {
                            const torch::Tensor& act, const Tangents& tangents = {});
   int64_t updates() const { return updates_; }
   void set_updates(int64_t n) { updates_ = n; }
-  torch::optim::Adam& optimizer() { return optimizer_; }
+  nn::Adam& optimizer() { return optimizer_; }
 
  private:
   models::ContractionMetric metric_;
   models::OptimizerConfig opt_config_;
   ContractionLossConfig loss_;
   DisplacementConfig disp_;
-  torch::optim::Adam optimizer_;
+  nn::Adam optimizer_;
   int64_t updates_ = 0;
 };
 

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "cdm/core/error.h"
+#include "cdm/data/normalizer.h"
 #include "cdm/nn/batch_norm_relu_dropout.h"
 
 namespace cdm::models {
@@ -166,12 +167,13 @@ void DynamicsEnsembleImpl::fit_normalizers(const torch::Tensor& obs, const torch
                                            const torch::Tensor& next_obs) {
   if (obs.size(0) < 2) throw Error("DynamicsEnsemble: at least two transitions are needed to fit the normalisers");
   torch::NoGradGuard no_grad;
-  const auto in = torch::cat({obs, act}, -1).to(in_mean.options());
-  const auto d = (next_obs - obs).to(out_mean.options());
-  in_mean.copy_(in.mean(0));
-  in_std.copy_(in.std(0, /*unbiased=*/false).clamp_min(kMinStd));
-  out_mean.copy_(d.mean(0));
-  out_std.copy_(d.std(0, /*unbiased=*/false).clamp_min(kMinStd));
+  data::RunningNormalizer input(in_mean.size(0), kMinStd), target(out_mean.size(0), kMinStd);
+  input.fit(torch::cat({obs, act}, -1));
+  target.fit(next_obs - obs);
+  in_mean.copy_(input.mean());
+  in_std.copy_(input.std());
+  out_mean.copy_(target.mean());
+  out_std.copy_(target.std());
 }
 
 std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::loss(const torch::Tensor& obs, const torch::Tensor& act,

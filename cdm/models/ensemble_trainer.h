@@ -5,6 +5,7 @@
 
 #include "cdm/core/config.h"
 #include "cdm/models/dynamics_ensemble.h"
+#include "cdm/nn/adam.h"
 
 namespace cdm::models {
 
@@ -22,16 +23,15 @@ class EnsembleTrainer {
   EnsembleTrainer(DynamicsEnsemble model, const OptimizerConfig& config);
   // One Adam step on batches [K, B, ·] (member k trains on row k); returns the mean member MSE.
   double step(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& next_obs);
-  torch::optim::Adam& optimizer() { return optimizer_; }
+  nn::Adam& optimizer() { return optimizer_; }
 
  private:
   DynamicsEnsemble model_;
   OptimizerConfig config_;
-  torch::optim::Adam optimizer_;
+  nn::Adam optimizer_;
 };
 
-// Clips the total gradient norm of `params` to `max_norm` (no-op for max_norm ≤ 0); returns the norm
-// before clipping.
-double clip_grad_norm(const std::vector<torch::Tensor>& params, double max_norm);
+// nn::Adam's options for an OptimizerConfig.
+nn::AdamOptions adam_options(const OptimizerConfig& config);
 
 }  // namespace cdm::models

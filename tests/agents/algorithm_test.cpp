@@ -8,22 +8,16 @@
 #include <gtest/gtest.h>
 
 #include "experiments/algorithms.h"
+#include "tests/support/error_of.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/tiny_config.h"
 
 using namespace cdm;
 using ::testing::HasSubstr;
+using test::error_of;
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // A config small enough to train several iterations of any registered algorithm in seconds.
 agents::RunConfig short_config(const std::string& algo) {

@@ -6,12 +6,14 @@
 
 #include "cdm/agents/cdm_agent.h"
 #include "experiments/algorithms.h"
+#include "tests/support/error_of.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/tiny_config.h"
 
 using namespace cdm;
 using agents::CdmAgent;
 using ::testing::HasSubstr;
+using test::error_of;
 
 namespace {
 
@@ -36,14 +38,6 @@ std::vector<torch::Tensor> all_parameters(CdmAgent& a) {
   return out;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
 
 }  // namespace
 
@@ -170,6 +164,7 @@ TEST(CdmAgent, NonFiniteParameterStopsTheRunNamingIt) {
     agent.learner().policy()->parameters()[0].view({-1})[0] = NAN;
   }
   const auto msg = error_of([&] { agent.iterate(); });
+  EXPECT_THAT(msg, HasSubstr("policy"));
   EXPECT_THAT(msg, HasSubstr("not finite"));
   EXPECT_THAT(msg, HasSubstr("iteration 4"));
 }

@@ -102,6 +102,23 @@ TEST(OffPolicyRunner, ATimeLimitTruncationIsStoredAsNotTerminal) {
   EXPECT_EQ(runner.take_train_return(), 2.0);
 }
 
+TEST(OffPolicyRunner, ANonFiniteActionStopsCollectionNamingTheStep) {
+  agents::OffPolicySchedule schedule;
+  schedule.warmup_steps = 2;
+  agents::OffPolicyRunner runner(countdown_config(0), schedule);
+  const auto policy = [](const double*, double* a) { a[0] = std::nan(""); };
+  runner.collect_step(policy);
+  runner.collect_step(policy);  // warm-up: uniform actions
+  try {
+    runner.collect_step(policy);
+    FAIL() << "a NaN action was stored";
+  } catch (const agents::DivergenceError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("action is not finite"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("env step 3"));
+  }
+  EXPECT_EQ(runner.replay().size(), 2);
+}
+
 TEST(OffPolicyRunner, EvaluationAndChecksNameWhatFailed) {
   agents::OffPolicySchedule schedule;
   agents::OffPolicyRunner runner(countdown_config(0), schedule);
