@@ -20,13 +20,7 @@ void save_checkpoint(const Algorithm& algorithm, const std::string& path) {
   ar.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
   algorithm.save(inner);
   ar.write("algorithm", inner);
-  write_file_atomic(path, [&ar](const std::string& tmp) {
-    try {
-      ar.save_to(tmp);
-    } catch (const c10::Error& e) {
-      throw Error(fmt::format("cannot write checkpoint '{}': {}", tmp, e.what_without_backtrace()));
-    }
-  });
+  write_archive_atomic(path, ar);
 }
 
 void load_checkpoint(Algorithm& algorithm, const std::string& path) {

@@ -68,4 +68,14 @@ void write_text_atomic(const std::string& path, const std::string& text) {
   });
 }
 
+void write_archive_atomic(const std::string& path, torch::serialize::OutputArchive& archive) {
+  write_file_atomic(path, [&archive](const std::string& tmp) {
+    try {
+      archive.save_to(tmp);
+    } catch (const c10::Error& e) {
+      throw Error(fmt::format("cannot write '{}': {}", tmp, e.what_without_backtrace()));
+    }
+  });
+}
+
 }  // namespace cdm

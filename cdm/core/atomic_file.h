@@ -6,6 +6,8 @@
 #include <functional>
 #include <string>
 
+#include <torch/serialize/archive.h>
+
 namespace cdm {
 
 // Calls `write(tmp)` to produce the new content at the temporary path `tmp` (= path + ".tmp"),
@@ -16,5 +18,8 @@ void write_file_atomic(const std::string& path, const std::function<void(const s
 
 // write_file_atomic() of a text.
 void write_text_atomic(const std::string& path, const std::string& text);
+
+// write_file_atomic() of a LibTorch archive (checkpoints, saved buffers).
+void write_archive_atomic(const std::string& path, torch::serialize::OutputArchive& archive);
 
 }  // namespace cdm

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "cdm/core/atomic_file.h"
 #include "cdm/core/error.h"
 #include "cdm/core/shape.h"
 
@@ -225,11 +226,7 @@ void ReplayBuffer::load(torch::serialize::InputArchive& archive) {
 void ReplayBuffer::save(const std::string& path) const {
   torch::serialize::OutputArchive archive;
   save(archive);
-  try {
-    archive.save_to(path);
-  } catch (const c10::Error& e) {
-    throw InputError(fmt::format("ReplayBuffer: cannot write '{}': {}", path, e.what_without_backtrace()));
-  }
+  write_archive_atomic(path, archive);
 }
 
 void ReplayBuffer::load(const std::string& path) {

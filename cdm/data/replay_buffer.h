@@ -70,7 +70,7 @@ class ReplayBuffer {
   // buffer unchanged. With the same capacity the layout is restored exactly; with another
   // capacity the rows are kept in insertion order (the newest `capacity` when they do not fit).
   void load(torch::serialize::InputArchive& archive);
-  // save() to a file.
+  // save() to a file, written atomically (cdm/core/atomic_file.h).
   void save(const std::string& path) const;
   // load() from a file; an unreadable file throws cdm::InputError.
   void load(const std::string& path);

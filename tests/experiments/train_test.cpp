@@ -181,3 +181,69 @@ TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {
   EXPECT_EQ(agent->env_steps(), 300);
   EXPECT_THAT(read_file(dir / "metrics.csv"), HasSubstr(before));
 }
+
+TEST(Cli, AlgorithmsAreChosenByNameAndOwnTheirSettings) {
+  const auto algos = cdm::testing::run_cli({"algos"});
+  ASSERT_EQ(algos.code, 0) << algos.err;
+  EXPECT_THAT(algos.out, HasSubstr("cdm "));
+  EXPECT_THAT(algos.out, HasSubstr("sac "));
+  // Only what applies: SAC has no model, metric or contraction sections.
+  const auto sac = cdm::testing::run_cli({"config", "--algo", "sac"});
+  ASSERT_EQ(sac.code, 0) << sac.err;
+  EXPECT_THAT(sac.out, HasSubstr("algo: \"sac\""));
+  EXPECT_THAT(sac.out, HasSubstr("sac:"));
+  EXPECT_THAT(sac.out, ::testing::Not(HasSubstr("model:")));
+  EXPECT_THAT(sac.out, ::testing::Not(HasSubstr("contraction:")));
+  const auto cdm_paper = cdm::testing::run_cli({"config", "--algo", "cdm", "--preset", "paper"});
+  ASSERT_EQ(cdm_paper.code, 0) << cdm_paper.err;
+  EXPECT_THAT(cdm_paper.out, HasSubstr("warmup_steps: 5000"));
+  EXPECT_THAT(cdm_paper.out, HasSubstr("model:"));
+  // The algorithm may also come from --set or the config file.
+  const auto by_set = cdm::testing::run_cli({"config", "--set", "algo=sac"});
+  ASSERT_EQ(by_set.code, 0) << by_set.err;
+  EXPECT_THAT(by_set.out, ::testing::Not(HasSubstr("model:")));
+
+  cdm::testing::TempDir tmp;
+  const auto file = (tmp.path() / "sac.yaml").string();
+  { std::ofstream(file) << "algo: sac\nsac:\n  tau: 0.02\n"; }
+  const auto by_file = cdm::testing::run_cli({"config", "--config", file});
+  ASSERT_EQ(by_file.code, 0) << by_file.err;
+  EXPECT_THAT(by_file.out, HasSubstr("tau: 0.02"));
+  EXPECT_THAT(by_file.out, ::testing::Not(HasSubstr("model:")));
+
+  const auto dir = (tmp.path() / "run").string();
+  auto r = cdm::testing::run_cli({"train", "--env", "pendulum", "--algo", "nosuch", "--out", dir});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("unknown algorithm 'nosuch'; known algorithms: cdm, sac"));
+  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--algo", "sac", "--out", dir, "--set", "model.members=3"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("unknown config key 'model'"));
+  r = cdm::testing::run_cli({"config", "--set", "displacement.displacement=jvp"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("'displacement.displacement' was renamed: use 'displacement.method'"));
+  r = cdm::testing::run_cli({"config", "--set", "schedule.eval_episodes=3"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("use 'eval.episodes'"));
+  r = cdm::testing::run_cli({"config", "--algo", "sac", "--preset", "fast"});
+  EXPECT_THAT(r.err, HasSubstr("unknown preset 'fast' for algorithm 'sac'; valid presets: efficient, paper"));
+  EXPECT_FALSE(fs::exists(dir + "/config.yaml"));
+}
+
+TEST(TrainRun, SacRunDirectoryHasItsOwnColumnsAndResumes) {
+  cdm::testing::TempDir tmp;
+  const auto dir = tmp.path() / "run";
+  experiments::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  auto cfg = test::tiny_config("pendulum", "sac");
+  cfg.steps = 400;
+  experiments::train_run(cfg, o);
+  const auto rows = read_rows(dir / "metrics.csv", "sac");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(experiments::load_run_config(dir.string()).algo, "sac");
+  o.resume = true;
+  auto more = experiments::make_run_config("sac");
+  more.steps = 500;
+  EXPECT_EQ(experiments::train_run(more, o).env_steps, 500);
+  EXPECT_EQ(read_rows(dir / "metrics.csv", "sac").size(), 5u);
+}
