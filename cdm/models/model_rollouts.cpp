@@ -29,7 +29,7 @@ data::Batch ModelRollouts::mixed_batch(const data::ReplayBuffer& real, int64_t b
   const auto n_real = static_cast<int64_t>(std::llround(real_ratio * static_cast<double>(batch_size)));
   if (n_real >= batch_size) return real.sample(batch_size, rng, device);
   if (n_real <= 0) return buffer_.sample(batch_size, rng, device);
-  // The model rows are drawn first (the order in which the reference results were produced).
+  // Model rows are drawn before real rows.
   auto model_rows = buffer_.sample(batch_size - n_real, rng, device);
   auto real_rows = real.sample(n_real, rng, device);
   return data::Batch::cat(real_rows, model_rows);
