@@ -36,6 +36,11 @@ RunConfig& RunConfig::operator=(const RunConfig& o) {
 }
 
 void RunConfig::visit(config::Visitor& v) {
+  visit_common(v);
+  settings_->visit(v);
+}
+
+void RunConfig::visit_common(config::Visitor& v) {
   v.field("algo", algo, "algorithm; it decides which further sections exist (`cdm config --algo NAME`)", known_);
   v.field("steps", steps, "env steps of the run, warm-up included", config::at_least(1));
   v.field("seed", seed, "seed of every random source", config::at_least(0));
@@ -43,7 +48,6 @@ void RunConfig::visit(config::Visitor& v) {
   v.field("threads", threads, "LibTorch intra-op threads", config::closed(1, 256));
   v.section("env", env, "environment");
   v.section("eval", eval, "evaluation and checkpoints");
-  settings_->visit(v);
 }
 
 void RunConfig::validate() const {

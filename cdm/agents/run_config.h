@@ -71,6 +71,8 @@ class RunConfig : public config::Section {
   AlgorithmSettings& algorithm_settings() { return *settings_; }
 
   void visit(config::Visitor& v) override;
+  // The keys every run has (visit() without the algorithm's sections).
+  void visit_common(config::Visitor& v);
   void validate() const override;
 
  private:

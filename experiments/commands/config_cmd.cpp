@@ -26,12 +26,11 @@ struct ConfigArgs {
 // The keys every run has, then for each algorithm the keys of its own sections (defaults without
 // a preset).
 std::string key_tables() {
-  auto common = make_run_config("cdm");
-  std::string out = "Every run:\n\n";
-  const std::string header = "| key | type | default | range | meaning |\n|---|---|---|---|---|\n";
-  const std::string all = config::markdown_table(common);
-  const std::string own = config::markdown_table(common.algorithm_settings());
-  out += all.substr(0, all.size() - own.size() + header.size()) + "\n";
+  struct CommonKeys : config::Section {
+    agents::RunConfig run = make_run_config("cdm");
+    void visit(config::Visitor& v) override { run.visit_common(v); }
+  } common;
+  std::string out = "Every run:\n\n" + config::markdown_table(common) + "\n";
   for (const auto& name : algorithm_names()) {
     auto cfg = make_run_config(name);
     out += fmt::format("`--algo {}` ({}):\n\n", name, find_algorithm(name).description);
