@@ -10,7 +10,10 @@
 #include <torch/torch.h>
 
 #include <string>
+#include <vector>
 
+#include "baselines/mbpo/mbpo.h"
+#include "baselines/pets/pets.h"
 #include "cdm/agents/cdm_agent.h"
 #include "experiments/algorithms.h"
 #include "experiments/presets.h"
@@ -53,5 +56,52 @@ BENCHMARK_CAPTURE(BM_CdmIteration, pendulum, std::string("pendulum"))->Unit(benc
 BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_CdmIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond);
+
+
+// MBPO at its published preset: one iteration after the 5,000-step random warm-up = one model
+// training until early stopping, its 100,000 rollouts and the 250 × G SAC updates of 250 env steps.
+void BM_MbpoIteration(benchmark::State& state, const std::string& env) {
+  at::set_num_threads(1);
+  auto c = experiments::make_run_config("mbpo");
+  c.env.name = env;
+  experiments::apply_preset(c, "paper", env);
+  c.device = "cpu";
+  c.steps = 100000000;
+  const auto agent = experiments::make_algorithm("mbpo", c, torch::kCPU);
+  const auto& s = c.settings<baselines::MbpoSettings>();
+  while (agent->env_steps() < s.schedule.warmup_steps) agent->iterate();
+  for (auto _ : state) benchmark::DoNotOptimize(agent->iterate());
+  state.counters["env_steps"] = static_cast<double>(s.schedule.iteration_steps);
+  state.counters["sac_updates"] = static_cast<double>(s.schedule.iteration_steps * s.schedule.updates_per_step);
+}
+
+// PETS at its published preset: one planned action (5 CEM rounds × 350 sequences × 20 particles ×
+// horizon 15 = 525,000 model transitions on cartpole) after a model fit on the random trial.
+void BM_PetsPlan(benchmark::State& state, const std::string& env) {
+  at::set_num_threads(1);
+  auto c = experiments::make_run_config("pets");
+  c.env.name = env;
+  experiments::apply_preset(c, "paper", env);
+  c.device = "cpu";
+  c.steps = 100000000;
+  baselines::Pets pets(c, torch::kCPU);
+  const auto& s = c.settings<baselines::PetsSettings>();
+  while (pets.env_steps() < s.schedule.warmup_steps) pets.iterate();
+  std::vector<double> obs(static_cast<size_t>(pets.env_spec().obs_dim), 0.0);
+  std::vector<double> action(static_cast<size_t>(pets.env_spec().act_dim));
+  pets.runner().env().observe(obs.data());
+  const int64_t before = pets.model_transitions();
+  for (auto _ : state) pets.plan(pets.planner(), obs.data(), action.data(), false);
+  state.counters["model_transitions_per_s"] = benchmark::Counter(
+      static_cast<double>(pets.model_transitions() - before), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK_CAPTURE(BM_MbpoIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_MbpoIteration, half_cheetah, std::string("half_cheetah"))
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_PetsPlan, cartpole_continuous, std::string("cartpole_continuous"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PetsPlan, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kMillisecond);
 
 }  // namespace

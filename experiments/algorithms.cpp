@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "baselines/mbpo/mbpo.h"
+#include "baselines/pets/pets.h"
 #include "cdm/agents/cdm_agent.h"
 #include "cdm/agents/sac_agent.h"
 #include "cdm/core/error.h"
@@ -15,7 +17,7 @@ AlgorithmEntry entry(std::string name, std::string description) {
           [](const agents::RunConfig& c, torch::Device d) { return std::make_unique<Agent>(c, d); }};
 }
 
-constexpr size_t kBuiltins = 2;  // the first entries of the list below
+constexpr size_t kBuiltins = 4;  // the first entries of the list below
 
 std::vector<AlgorithmEntry>& entries() {
   static std::vector<AlgorithmEntry> list = {
@@ -23,6 +25,12 @@ std::vector<AlgorithmEntry>& entries() {
           "cdm", "Contraction Dynamics Model (paper Algorithm 1): ensemble, contraction metric, SAC with the "
                  "contraction term on model rollouts"),
       entry<agents::SacAgent, agents::SacSettings>("sac", "soft actor-critic on real transitions (model-free)"),
+      entry<baselines::Mbpo, baselines::MbpoSettings>(
+          "mbpo", "model-based policy optimisation (Janner et al. 2019): SAC on short rollouts of a probabilistic "
+                  "ensemble"),
+      entry<baselines::Pets, baselines::PetsSettings>(
+          "pets", "probabilistic ensembles with trajectory sampling (Chua et al. 2018): CEM planning through the "
+                  "ensemble"),
   };
   return list;
 }

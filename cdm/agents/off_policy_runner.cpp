@@ -93,7 +93,8 @@ double OffPolicyRunner::take_train_return() {
   return r;
 }
 
-EvalResult OffPolicyRunner::evaluate(const Policy& deterministic, int episodes, uint64_t seed) const {
+EvalResult OffPolicyRunner::evaluate(const Policy& deterministic, int episodes, uint64_t seed,
+                                     const std::function<void()>& episode_start) const {
   if (episodes < 1) throw Error(fmt::format("evaluation needs at least one episode, got {}", episodes));
   auto env = envs::make_env(env_options_);
   env->seed(seed);
@@ -102,6 +103,7 @@ EvalResult OffPolicyRunner::evaluate(const Policy& deterministic, int episodes, 
   EvalResult r;
   for (int e = 0; e < episodes; ++e) {
     env->reset_into(obs.data());
+    if (episode_start) episode_start();
     double total = 0.0;
     for (;;) {
       deterministic(obs.data(), act.data());

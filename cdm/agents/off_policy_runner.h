@@ -58,8 +58,10 @@ class OffPolicyRunner {
   // Ends an iteration (counts it).
   void finish_iteration() { ++iteration_; }
 
-  // Returns of `deterministic` over `episodes` episodes of a fresh environment seeded by `seed`.
-  EvalResult evaluate(const Policy& deterministic, int episodes, uint64_t seed) const;
+  // Returns of `deterministic` over `episodes` episodes of a fresh environment seeded by `seed`;
+  // `episode_start` (if any) is called before each episode's first action.
+  EvalResult evaluate(const Policy& deterministic, int episodes, uint64_t seed,
+                      const std::function<void()>& episode_start = {}) const;
 
   // DivergenceError naming `what` and the current iteration when `value` is NaN or infinite.
   void check_finite(const char* what, double value) const;

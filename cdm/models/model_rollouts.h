@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <utility>
 
 #include <torch/torch.h>
 
@@ -24,6 +25,9 @@ using RolloutModel = std::function<torch::Tensor(const torch::Tensor& obs, const
 using RewardFunction =
     std::function<torch::Tensor(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& next_obs)>;
 using TerminationFunction = std::function<torch::Tensor(const torch::Tensor& next_obs)>;
+// One model step that predicts the reward too: {next observations [B, n], rewards [B]}.
+using RolloutStep = std::function<std::pair<torch::Tensor, torch::Tensor>(const torch::Tensor& obs,
+                                                                          const torch::Tensor& act)>;
 
 class ModelRollouts {
  public:
@@ -36,6 +40,13 @@ class ModelRollouts {
   void refresh(const data::ReplayBuffer& real, int64_t starts, int horizon, const RolloutPolicy& policy,
                const RolloutModel& model, const RewardFunction& reward, const TerminationFunction& terminated,
                Rng& rng, const torch::Device& device);
+  // The same with a model that predicts the reward (MBPO's).
+  void refresh(const data::ReplayBuffer& real, int64_t starts, int horizon, const RolloutPolicy& policy,
+               const RolloutStep& step, const TerminationFunction& terminated, Rng& rng,
+               const torch::Device& device);
+  // A buffer of `capacity` transitions holding the newest min(size, capacity) of the current ones
+  // (MBPO sizes its model buffer by the rollout length).
+  void resize(int64_t capacity);
 
   // A [B]-batch for a policy update: round(real_ratio·B) real transitions followed by model ones
   // (only real ones while the model buffer is empty); the model rows are drawn from `rng` first.

@@ -4,6 +4,8 @@
 #include <string>
 
 #include "cdm/agents/cdm_agent.h"
+#include "baselines/mbpo/mbpo.h"
+#include "baselines/pets/pets.h"
 #include "cdm/agents/sac_agent.h"
 #include "experiments/algorithms.h"
 
@@ -39,6 +41,33 @@ inline agents::RunConfig tiny_config(const std::string& env = "pendulum", const 
     off_policy(a.schedule);
     a.sac.hidden_width = 32;
     a.sac.batch_size = 64;
+  } else if (algo == "mbpo") {
+    auto& a = c.settings<baselines::MbpoSettings>();
+    off_policy(a.schedule);
+    a.schedule.rollout_batch = 100;
+    a.sac.hidden_width = 32;
+    a.sac.batch_size = 64;
+    a.model.members = 3;
+    a.model.elites = 2;
+    a.model.hidden = 16;
+    a.model.layers = 2;
+    a.model_train.batch_size = 64;
+    a.model_train.max_epochs = 2;
+  } else if (algo == "pets") {
+    auto& a = c.settings<baselines::PetsSettings>();
+    a.schedule.warmup_steps = 300;
+    a.schedule.train_every = 100;
+    a.planner.horizon = 5;
+    a.planner.population = 20;
+    a.planner.elite_ratio = 0.2;
+    a.planner.iterations = 2;
+    a.planner.particles = 2;
+    a.model.members = 3;
+    a.model.elites = 2;
+    a.model.hidden = 16;
+    a.model.layers = 2;
+    a.model_train.batch_size = 64;
+    a.model_train.max_epochs = 2;
   }
   return c;
 }
