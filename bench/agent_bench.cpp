@@ -96,7 +96,7 @@ void BM_PetsPlan(benchmark::State& state, const std::string& env) {
       static_cast<double>(pets.model_transitions() - before), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK_CAPTURE(BM_MbpoIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_MbpoIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK_CAPTURE(BM_MbpoIteration, half_cheetah, std::string("half_cheetah"))
     ->Unit(benchmark::kSecond)
     ->Iterations(1);

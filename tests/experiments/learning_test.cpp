@@ -89,3 +89,49 @@ TEST(SlowLearning, CartpoleCdmReachesTheMaximum) {
   const auto s = train({"--env", "cartpole_continuous", "--algo", "cdm", "--steps", "5000"}, dir.path() / "run");
   EXPECT_GE(s["best_eval_return"].get<double>(), 200.0 - 1e-9);
 }
+
+namespace {
+
+// `cdm train --env ENV --algo ALGO --steps N --seed S` (default preset): the summary's `key`.
+double trained(const char* key, const char* env, const char* algo, const char* steps, const char* seed) {
+  cdm::testing::TempDir dir;
+  const auto s = train({"--env", env, "--algo", algo, "--steps", steps, "--seed", seed}, dir.path() / "run");
+  return s[key].get<double>();
+}
+
+}  // namespace
+
+// MBPO: Pendulum ends at a mean return ≥ −200 after 10,000 env steps; CartPole reaches 200 within
+// 5,000.
+TEST(SlowLearning, PendulumMbpoSeed0) {
+  EXPECT_GE(trained("final_eval_return", "pendulum", "mbpo", "10000", "0"), -200);
+}
+TEST(SlowLearning, PendulumMbpoSeed1) {
+  EXPECT_GE(trained("final_eval_return", "pendulum", "mbpo", "10000", "1"), -200);
+}
+TEST(SlowLearning, PendulumMbpoSeed2) {
+  EXPECT_GE(trained("final_eval_return", "pendulum", "mbpo", "10000", "2"), -200);
+}
+TEST(SlowLearning, CartpoleMbpoSeed0) {
+  EXPECT_GE(trained("best_eval_return", "cartpole_continuous", "mbpo", "5000", "0"), 200 - 1e-9);
+}
+TEST(SlowLearning, CartpoleMbpoSeed1) {
+  EXPECT_GE(trained("best_eval_return", "cartpole_continuous", "mbpo", "5000", "1"), 200 - 1e-9);
+}
+TEST(SlowLearning, CartpoleMbpoSeed2) {
+  EXPECT_GE(trained("best_eval_return", "cartpole_continuous", "mbpo", "5000", "2"), 200 - 1e-9);
+}
+
+// PETS: CartPole reaches an evaluation ≥ 190 within 2,000 env steps, Pendulum ≥ −250 within 5,000.
+TEST(SlowLearning, CartpolePetsSeed0) {
+  EXPECT_GE(trained("best_eval_return", "cartpole_continuous", "pets", "2000", "0"), 190);
+}
+TEST(SlowLearning, CartpolePetsSeed1) {
+  EXPECT_GE(trained("best_eval_return", "cartpole_continuous", "pets", "2000", "1"), 190);
+}
+TEST(SlowLearning, CartpolePetsSeed2) {
+  EXPECT_GE(trained("best_eval_return", "cartpole_continuous", "pets", "2000", "2"), 190);
+}
+TEST(SlowLearning, PendulumPetsSeed0) { EXPECT_GE(trained("best_eval_return", "pendulum", "pets", "5000", "0"), -250); }
+TEST(SlowLearning, PendulumPetsSeed1) { EXPECT_GE(trained("best_eval_return", "pendulum", "pets", "5000", "1"), -250); }
+TEST(SlowLearning, PendulumPetsSeed2) { EXPECT_GE(trained("best_eval_return", "pendulum", "pets", "5000", "2"), -250); }
