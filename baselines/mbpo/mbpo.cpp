@@ -47,10 +47,7 @@ void MbpoSettings::visit(config::Visitor& v) {
 }
 
 void MbpoSettings::validate() const {
-  if (model.elites > model.members) {
-    throw ConfigError(fmt::format("config key 'model.elites' ({}) exceeds 'model.members' ({})", model.elites,
-                                  model.members));
-  }
+  models::validate_ensemble_config(model, "model");
   if (model.propagation == "ts_inf") {
     throw ConfigError("config key 'model.propagation': MBPO's rollouts are ts1 or expectation (a rollout ends when "
                       "it terminates, so particles have no fixed identity)");
@@ -110,7 +107,7 @@ agents::IterationStats Mbpo::iterate() {
   if (runner_.env_steps() >= ready_at) {
     const auto fit = trainer_->fit(runner_.replay().stored(), runner_.rng());
     model_loss = fit.train_loss;
-    val_mse = fit.val_mse.index_select(0, fit.elites).mean().item<double>();
+    val_mse = fit.elite_val_mse();
     epochs = fit.epochs;
     runner_.check_finite("model_loss", model_loss);
     runner_.check_parameters("model", *model_);

@@ -66,14 +66,7 @@ void PetsSettings::visit(config::Visitor& v) {
 }
 
 void PetsSettings::validate() const {
-  if (model.elites > model.members) {
-    throw ConfigError(fmt::format("config key 'model.elites' ({}) exceeds 'model.members' ({})", model.elites,
-                                  model.members));
-  }
-  if (planner.population < planner.elites() || planner.population < 2) {
-    throw ConfigError(fmt::format("config key 'planner.population' ({}) must exceed the CEM elite count ({})",
-                                  planner.population, planner.elites()));
-  }
+  models::validate_ensemble_config(model, "model");
   if (planner.elites() < 2) {
     throw ConfigError(fmt::format("config keys 'planner.population' ({}) and 'planner.elite_ratio' ({}) give {} "
                                   "CEM elite; at least 2 are needed to estimate a variance",
@@ -140,7 +133,7 @@ agents::IterationStats Pets::iterate() {
   if (runner_.env_steps() >= settings_.schedule.warmup_steps && replay.size() >= 2) {
     const auto fit = trainer_->fit(replay.stored(), runner_.rng());
     model_loss = fit.train_loss;
-    val_mse = fit.val_mse.index_select(0, fit.elites).mean().item<double>();
+    val_mse = fit.elite_val_mse();
     epochs = fit.epochs;
     runner_.check_finite("model_loss", model_loss);
     runner_.check_parameters("model", *model_);

@@ -30,6 +30,13 @@ void ProbabilisticEnsembleConfig::visit(config::Visitor& v) {
           "learn the soft log-variance bounds (false: fixed at max 0.5, min −10)");
 }
 
+void validate_ensemble_config(const ProbabilisticEnsembleConfig& c, const std::string& section) {
+  if (c.elites > c.members) {
+    throw ConfigError(fmt::format("config key '{0}.elites' ({1}) exceeds '{0}.members' ({2})", section, c.elites,
+                                  c.members));
+  }
+}
+
 torch::Tensor gaussian_nll(const torch::Tensor& mean, const torch::Tensor& logvar, const torch::Tensor& target) {
   const auto per_entry = (mean - target).square() * torch::exp(-logvar) + logvar;
   return per_entry.mean({1, 2}).sum();

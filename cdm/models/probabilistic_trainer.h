@@ -41,6 +41,8 @@ struct FitResult {
   torch::Tensor val_mse;           // [K] validation MSE of each member with the weights kept
   torch::Tensor holdout;           // int64 row indices (into the fitted batch) of the validation rows
   torch::Tensor elites;            // int64 [E]
+  // Mean validation MSE of the elites.
+  double elite_val_mse() const { return val_mse.index_select(0, elites).mean().item<double>(); }
 };
 
 class ProbabilisticTrainer {
