@@ -4,6 +4,8 @@
 // thresholds on the post-step state, +1 on every step including the
 // terminating one, U(±0.05) reset, 200 steps. State = observation = (x, ẋ, θ, θ̇).
 
+#include <cmath>
+
 #include "cdm/core/random.h"
 #include "envs/env.h"
 
@@ -35,6 +37,9 @@ class CartPoleContinuous : public Env {
                        const torch::Tensor& next_obs) const override;
   torch::Tensor terminated(const torch::Tensor& next_obs) const override;
   int elapsed_steps() const override { return steps_; }
+  // |x| above 1 m: the cart kept within the middle of its ±2.4 m track.
+  ConstraintSpec constraint() const override { return {"|x| (m)", 1.0}; }
+  double constraint_value() const override { return std::abs(s_[0]); }
 
   // Whether a state lies outside the strict thresholds.
   static bool is_terminal(const double* s);

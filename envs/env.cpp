@@ -16,6 +16,11 @@ void EnvOptions::visit(config::Visitor& v) {
   v.field("reset_noise", reset_noise, "scale of the reset distribution's width; 0 starts at the nominal state",
           config::closed(0, 100));
   v.field("version", version, "Gymnasium semantics of the MuJoCo tasks: 4 or 5", config::closed(4, 5));
+  v.field("cost", cost,
+          "switch on the environment's constraint: a per-step cost of 1 when its quantity exceeds the threshold "
+          "(`eval_cost` in metrics.csv)");
+  v.field("cost_threshold", cost_threshold, "threshold of the constraint; 0 keeps the environment's own",
+          config::at_least(0));
 }
 
 void EnvOptions::validate() const {
@@ -24,6 +29,7 @@ void EnvOptions::validate() const {
     for (const auto& n : env_names()) names += (names.empty() ? "" : ", ") + n;
     throw ConfigError(fmt::format("config key 'env.name': unknown environment '{}'; registered: {}", name, names));
   }
+  if (cost) make_env(*this);  // a ConfigError naming env.cost when the environment defines no constraint
 }
 
 std::vector<double> Env::reset(uint64_t s) {
@@ -48,6 +54,7 @@ StepResult Env::step(const std::vector<double>& action) {
   r.reward = info.reward;
   r.terminated = info.terminated;
   r.truncated = info.truncated;
+  r.cost = info.cost;
   return r;
 }
 

@@ -33,6 +33,14 @@ struct StepInfo {
   double reward = 0.0;
   bool terminated = false;  // the task ended (e.g. the pole fell)
   bool truncated = false;   // the time limit cut the episode
+  double cost = 0.0;        // 1 when the step violated the constraint (env.cost), else 0
+};
+
+// An environment's optional constraint (env.cost): a step costs 1 when the bounded quantity after
+// it exceeds the threshold.
+struct ConstraintSpec {
+  std::string quantity;    // what is bounded, for messages and documentation
+  double threshold = 0.0;  // default threshold (env.cost_threshold = 0 keeps it)
 };
 
 // Convenience result of the allocating step() overload.
@@ -41,6 +49,7 @@ struct StepResult {
   double reward = 0.0;
   bool terminated = false;
   bool truncated = false;
+  double cost = 0.0;
 };
 
 // Options every environment understands (config section `env`).
@@ -50,6 +59,8 @@ struct EnvOptions : config::Section {
   int max_episode_steps = 0;
   double reset_noise = 1.0;
   int version = 4;
+  bool cost = false;
+  double cost_threshold = 0.0;
   void visit(config::Visitor& v) override;
   void validate() const override;
 };
@@ -83,6 +94,11 @@ class Env {
   // Steps taken since the last reset.
   virtual int elapsed_steps() const = 0;
 
+  // The constraint this environment defines (an empty quantity: none).
+  virtual ConstraintSpec constraint() const { return {}; }
+  // The constrained quantity after the last step.
+  virtual double constraint_value() const { return 0.0; }
+
   // Seeds, resets and returns the observation.
   std::vector<double> reset(uint64_t seed);
   // Resets with the current random stream and returns the observation.
@@ -107,6 +123,8 @@ class EnvWrapper : public Env {
   }
   torch::Tensor terminated(const torch::Tensor& n) const override { return inner_->terminated(n); }
   int elapsed_steps() const override { return inner_->elapsed_steps(); }
+  ConstraintSpec constraint() const override { return inner_->constraint(); }
+  double constraint_value() const override { return inner_->constraint_value(); }
   Env& inner() { return *inner_; }
   const Env& inner() const { return *inner_; }
 

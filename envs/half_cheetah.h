@@ -55,6 +55,9 @@ class HalfCheetah : public MujocoEnv {
   torch::Tensor terminated(const torch::Tensor& next_obs) const override;
 
   const Info& last_info() const { return info_; }
+  // Safety-Gymnasium's velocity task (SafetyXVelocity-v1): the forward velocity above 3.2096 m/s.
+  ConstraintSpec constraint() const override { return {"forward velocity (m/s)", 3.2096}; }
+  double constraint_value() const override { return info_.x_velocity; }
 
  private:
   void reset_model() override;

@@ -3,6 +3,8 @@
 // cost from the pre-update state with the clipped torque. State (θ, θ̇),
 // θ = 0 upright; observation (cos θ, sin θ, θ̇).
 
+#include <cmath>
+
 #include "cdm/core/random.h"
 #include "envs/env.h"
 
@@ -30,6 +32,10 @@ class Pendulum : public Env {
                        const torch::Tensor& next_obs) const override;
   torch::Tensor terminated(const torch::Tensor& next_obs) const override;
   int elapsed_steps() const override { return steps_; }
+  // |θ̇| above 4 rad/s: a swing-up from rest needs ≈ 4.7 rad/s at the bottom even under full torque
+  // all the way up, so every swing-up pays a few steps and a fast one many.
+  ConstraintSpec constraint() const override { return {"|θ̇| (rad/s)", 4.0}; }
+  double constraint_value() const override { return std::abs(theta_dot_); }
 
   // ((x + π) mod 2π) − π with floor-mod, as Gymnasium's angle_normalize.
   static double angle_normalize(double x);

@@ -33,6 +33,11 @@ StepInfo Reacher::step_into(const double* action, double* obs) {
   return {info_.reward_dist + info_.reward_ctrl, false, false};
 }
 
+double Reacher::constraint_value() const {
+  const double* qvel = data()->qvel;
+  return std::hypot(qvel[0], qvel[1]);
+}
+
 void Reacher::observe(double* obs) const {
   const double* qpos = data()->qpos;
   const double* qvel = data()->qvel;

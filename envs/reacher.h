@@ -47,6 +47,9 @@ class Reacher : public MujocoEnv {
   torch::Tensor terminated(const torch::Tensor& next_obs) const override;
 
   const Info& last_info() const { return info_; }
+  // The arm's joint speed ‖(q̇_shoulder, q̇_elbow)‖ above 5 rad/s: reach without whipping the arm.
+  ConstraintSpec constraint() const override { return {"joint speed (rad/s)", 5.0}; }
+  double constraint_value() const override;
   // fingertip xpos − target xpos (3 values).
   void tip_to_target(double* out) const;
 

@@ -58,6 +58,14 @@ std::unique_ptr<Env> make_env(const std::string& name, const EnvOptions& options
   for (const auto& e : registry()) {
     if (e.name != name) continue;
     auto env = e.make(options);
+    if (options.cost) {
+      const auto c = env->constraint();
+      if (c.quantity.empty()) {
+        throw ConfigError(fmt::format("config key 'env.cost': environment '{}' defines no constraint", name));
+      }
+      env = std::make_unique<CostSignal>(std::move(env), options.cost_threshold > 0 ? options.cost_threshold
+                                                                                      : c.threshold);
+    }
     const int limit = options.max_episode_steps > 0 ? options.max_episode_steps : env->spec().max_episode_steps;
     if (limit > 0) env = std::make_unique<TimeLimit>(std::move(env), limit);
     return env;

@@ -61,6 +61,9 @@ class Walker2d : public MujocoEnv {
   torch::Tensor terminated(const torch::Tensor& next_obs) const override;
 
   const Info& last_info() const { return info_; }
+  // Safety-Gymnasium's velocity task (SafetyXVelocity-v1): the forward velocity above 2.3415 m/s.
+  ConstraintSpec constraint() const override { return {"forward velocity (m/s)", 2.3415}; }
+  double constraint_value() const override { return info_.x_velocity; }
   // The healthy test on the torso height z = qpos[1] and angle = qpos[2].
   static bool is_healthy(double z, double angle);
 

@@ -55,4 +55,15 @@ torch::Tensor RescaleAction::reward(const torch::Tensor& obs, const torch::Tenso
   return inner_->reward(obs, to_native(act), next_obs);
 }
 
+CostSignal::CostSignal(std::unique_ptr<Env> inner, double threshold)
+    : EnvWrapper(std::move(inner)), threshold_(threshold) {
+  if (!(threshold >= 0.0)) throw ConfigError(fmt::format("cost threshold {}: must be >= 0", threshold));
+}
+
+StepInfo CostSignal::step_into(const double* action, double* obs) {
+  StepInfo info = inner_->step_into(action, obs);
+  info.cost = inner_->constraint_value() > threshold_ ? 1.0 : 0.0;
+  return info;
+}
+
 }  // namespace cdm::envs

@@ -1,5 +1,5 @@
 #pragma once
-// Environment wrappers: time limit and action rescaling.
+// Environment wrappers: time limit, action rescaling and the constraint's cost signal.
 
 #include <memory>
 
@@ -42,6 +42,20 @@ class RescaleAction : public EnvWrapper {
   EnvSpec spec_;
   std::vector<double> scale_, offset_;
   std::vector<double> buf_;
+};
+
+// Sets StepInfo::cost to 1 when the inner environment's constraint_value() after the step exceeds
+// `threshold`, else 0.
+class CostSignal : public EnvWrapper {
+ public:
+  CostSignal(std::unique_ptr<Env> inner, double threshold);
+  StepInfo step_into(const double* action, double* obs) override;
+  double threshold() const { return threshold_; }
+  using Env::reset;
+  using Env::step;
+
+ private:
+  double threshold_;
 };
 
 }  // namespace cdm::envs

@@ -2,8 +2,11 @@
 
 #include <fmt/format.h>
 
+#include "baselines/cpo/cpo.h"
 #include "baselines/mbpo/mbpo.h"
 #include "baselines/pets/pets.h"
+#include "baselines/ppo/ppo.h"
+#include "baselines/td3/td3.h"
 #include "cdm/agents/cdm_agent.h"
 #include "cdm/agents/sac_agent.h"
 #include "cdm/core/error.h"
@@ -17,7 +20,7 @@ AlgorithmEntry entry(std::string name, std::string description) {
           [](const agents::RunConfig& c, torch::Device d) { return std::make_unique<Agent>(c, d); }};
 }
 
-constexpr size_t kBuiltins = 4;  // the first entries of the list below
+constexpr size_t kBuiltins = 7;  // the first entries of the list below
 
 std::vector<AlgorithmEntry>& entries() {
   static std::vector<AlgorithmEntry> list = {
@@ -31,6 +34,15 @@ std::vector<AlgorithmEntry>& entries() {
       entry<baselines::Pets, baselines::PetsSettings>(
           "pets", "probabilistic ensembles with trajectory sampling (Chua et al. 2018): CEM planning through the "
                   "ensemble"),
+      entry<baselines::Td3, baselines::Td3Settings>(
+          "td3", "twin delayed DDPG (Fujimoto et al. 2018): deterministic actor, twin critics, target smoothing "
+                 "(model-free)"),
+      entry<baselines::Ppo, baselines::PpoSettings>(
+          "ppo", "proximal policy optimisation (Schulman et al. 2017): clipped surrogate on on-policy rollouts "
+                 "(model-free)"),
+      entry<baselines::Cpo, baselines::CpoSettings>(
+          "cpo", "constrained policy optimisation (Achiam et al. 2017): trust-region steps within a cost budget "
+                 "per episode (needs env.cost=true)"),
   };
   return list;
 }

@@ -30,8 +30,9 @@ namespace cdm::experiments {
 
 const char* const kCommonMetricsColumns = "iteration,env_steps,wall_s,eval_return,eval_return_std,train_return";
 
-std::string metrics_header(const agents::Algorithm& algorithm) {
+std::string metrics_header(const agents::Algorithm& algorithm, bool cost) {
   std::string h = kCommonMetricsColumns;
+  if (cost) h += ",eval_cost";
   for (const auto& c : algorithm.stat_columns()) h += "," + c;
   return h;
 }
@@ -161,7 +162,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   set_threads(config.threads);
   const auto algorithm = make_algorithm(config.algo, config, device);
   auto& agent = *algorithm;
-  const std::string header = metrics_header(agent);
+  const std::string header = metrics_header(agent, config.env.cost);
   KeptMetrics kept;
   if (o.resume) {
     agents::load_checkpoint(agent, ckpt);
@@ -196,10 +197,12 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
       const double wall = wall_offset + progress.elapsed();
       std::string row = fmt::format("{},{},{:.3f},{},{},{}", s.iteration, s.env_steps, wall, num(ev.mean),
                                     num(ev.std), num(s.train_return));
+      if (config.env.cost) row += "," + num(ev.cost);
       for (const auto& [name, value] : s.values) row += "," + num(value);
       metrics << row << '\n' << std::flush;
       summary.final_return = ev.mean;
       summary.final_return_std = ev.std;
+      summary.final_cost = ev.cost;
       summary.best_return = std::max(summary.best_return, ev.mean);
       ++evaluations;
       evaluated_last = true;
@@ -215,6 +218,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
                                    derive_seed(static_cast<uint64_t>(config.seed), kStreamEval + agent.iteration()));
     summary.final_return = ev.mean;
     summary.final_return_std = ev.std;
+    summary.final_cost = ev.cost;
     summary.best_return = std::max(summary.best_return, ev.mean);
   }
   progress.finish(status);
@@ -229,6 +233,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   j["final_eval_return"] = summary.final_return;
   j["final_eval_return_std"] = summary.final_return_std;
   j["best_eval_return"] = summary.best_return;
+  if (config.env.cost) j["final_eval_cost"] = summary.final_cost;
   j["env_steps"] = summary.env_steps;
   j["iterations"] = summary.iterations;
   j["wall_s"] = summary.wall_s;

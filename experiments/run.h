@@ -2,8 +2,10 @@
 // A training run on disk: the run directory, its metrics, checkpoints and summary.
 //
 //   DIR/config.yaml      the resolved config
-//   DIR/metrics.csv      one row per evaluation: kCommonMetricsColumns, then the algorithm's columns
-//   DIR/summary.json     final and best evaluation return, env steps, wall time, versions, device
+//   DIR/metrics.csv      one row per evaluation: kCommonMetricsColumns, `eval_cost` (the evaluation's
+//                        mean cost per episode) when env.cost is on, then the algorithm's columns
+//   DIR/summary.json     final and best evaluation return (final cost with env.cost), env steps, wall
+//                        time, versions, device
 //   DIR/log.txt          the log
 //   DIR/checkpoints/latest.pt
 
@@ -17,8 +19,8 @@ namespace cdm::experiments {
 
 // The first columns of every metrics.csv.
 extern const char* const kCommonMetricsColumns;
-// The header line of the metrics file of `algorithm`.
-std::string metrics_header(const agents::Algorithm& algorithm);
+// The header line of the metrics file of `algorithm`; `cost` adds the `eval_cost` column.
+std::string metrics_header(const agents::Algorithm& algorithm, bool cost = false);
 
 // How a run's config is assembled: the algorithm's defaults, then the preset, then the config file,
 // then each override, then the flags.
@@ -43,6 +45,7 @@ struct RunSummary {
   double final_return = 0.0;
   double final_return_std = 0.0;
   double best_return = 0.0;
+  double final_cost = 0.0;  // mean cost per episode of the final evaluation (env.cost)
   int64_t env_steps = 0;
   int64_t iterations = 0;
   double wall_s = 0.0;

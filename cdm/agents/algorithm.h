@@ -21,11 +21,13 @@
 
 namespace cdm::agents {
 
-// Returns of the deterministic policy.
+// Returns of the deterministic policy, and its costs when the environment's constraint is on.
 struct EvalResult {
   double mean = 0.0;
   double std = 0.0;
   std::vector<double> returns;
+  double cost = 0.0;           // mean cost per episode (0 without env.cost)
+  std::vector<double> costs;   // cost of each episode
 };
 
 // What one iteration measured.

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "cdm/agents/divergence.h"
 #include "envs/registry.h"
 
 namespace cdm::agents {
@@ -95,45 +96,15 @@ double OffPolicyRunner::take_train_return() {
 
 EvalResult OffPolicyRunner::evaluate(const Policy& deterministic, int episodes, uint64_t seed,
                                      const std::function<void()>& episode_start) const {
-  if (episodes < 1) throw Error(fmt::format("evaluation needs at least one episode, got {}", episodes));
-  auto env = envs::make_env(env_options_);
-  env->seed(seed);
-  const auto& spec = env->spec();
-  std::vector<double> obs(static_cast<size_t>(spec.obs_dim)), act(static_cast<size_t>(spec.act_dim));
-  EvalResult r;
-  for (int e = 0; e < episodes; ++e) {
-    env->reset_into(obs.data());
-    if (episode_start) episode_start();
-    double total = 0.0;
-    for (;;) {
-      deterministic(obs.data(), act.data());
-      const auto info = env->step_into(act.data(), obs.data());
-      total += info.reward;
-      if (info.terminated || info.truncated) break;
-    }
-    r.returns.push_back(total);
-  }
-  double sum = 0.0, sq = 0.0;
-  for (double x : r.returns) sum += x;
-  r.mean = sum / episodes;
-  for (double x : r.returns) sq += (x - r.mean) * (x - r.mean);
-  r.std = std::sqrt(sq / episodes);
-  return r;
+  return evaluate_policy(env_options_, deterministic, episodes, seed, episode_start);
 }
 
 void OffPolicyRunner::check_finite(const char* what, double value) const {
-  if (!std::isfinite(value)) {
-    throw DivergenceError(fmt::format("{} is not finite ({}) at iteration {}", what, value, iteration_ + 1));
-  }
+  agents::check_finite(what, value, iteration_ + 1);
 }
 
 void OffPolicyRunner::check_parameters(const char* owner, const torch::nn::Module& module) const {
-  for (const auto& p : module.named_parameters()) {
-    if (!torch::isfinite(p.value()).all().item<bool>()) {
-      throw DivergenceError(
-          fmt::format("parameter {}.{} is not finite at iteration {}", owner, p.key(), iteration_ + 1));
-    }
-  }
+  agents::check_parameters(owner, module, iteration_ + 1);
 }
 
 void OffPolicyRunner::save(torch::serialize::OutputArchive& archive) const {

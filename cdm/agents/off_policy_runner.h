@@ -16,6 +16,7 @@
 #include <torch/torch.h>
 
 #include "cdm/agents/algorithm.h"
+#include "cdm/agents/evaluation.h"
 #include "cdm/agents/run_config.h"
 #include "cdm/core/config.h"
 #include "cdm/core/random.h"
@@ -38,8 +39,7 @@ struct OffPolicySchedule : config::Section {
 
 class OffPolicyRunner {
  public:
-  // A policy writes the action (act_dim values, native units) for one observation.
-  using Policy = std::function<void(const double* obs, double* action)>;
+  using Policy = agents::Policy;
 
   // Seeds LibTorch's generator with the run's seed (so that networks made after the runner are
   // initialised reproducibly), makes the environment through the registry and the replay buffer

@@ -30,6 +30,9 @@ class Adam {
   // Sets every gradient to undefined (the next backward allocates it anew).
   void zero_grad();
   int64_t steps() const { return steps_; }
+  // Changes the learning rate of the following steps (learning-rate schedules).
+  void set_lr(double lr) { options_.lr = lr; }
+  double lr() const { return options_.lr; }
   const std::vector<torch::Tensor>& parameters() const { return params_; }
 
   // The step count and both moments of every parameter.

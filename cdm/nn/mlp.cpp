@@ -20,7 +20,11 @@ torch::nn::Sequential make_mlp(const MlpShape& shape) {
   for (const int64_t h : shape.hidden) {
     if (h <= 0) throw Error("make_mlp: hidden widths must be positive");
     add_linear(h);
-    seq->push_back(torch::nn::ReLU());
+    if (shape.activation == Activation::tanh) {
+      seq->push_back(torch::nn::Tanh());
+    } else {
+      seq->push_back(torch::nn::ReLU());
+    }
   }
   add_linear(shape.out);
   return seq;
@@ -71,6 +75,18 @@ const torch::Tensor& MlpWorkspace::forward(const torch::nn::Sequential& mlp, con
   }
   if (h == &x) throw Error("MlpWorkspace: the MLP has no Linear layer");
   return *h;
+}
+
+void orthogonal_init(torch::nn::Sequential& mlp, double hidden_gain, double out_gain) {
+  torch::NoGradGuard no_grad;
+  std::vector<torch::nn::LinearImpl*> layers;
+  for (const auto& child : mlp->children()) {
+    if (auto* lin = child->as<torch::nn::Linear>()) layers.push_back(lin);
+  }
+  for (size_t i = 0; i < layers.size(); ++i) {
+    torch::nn::init::orthogonal_(layers[i]->weight, i + 1 == layers.size() ? out_gain : hidden_gain);
+    layers[i]->bias.zero_();
+  }
 }
 
 void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to) {

@@ -1,5 +1,6 @@
 #pragma once
-// The one MLP builder: Linear layers with ReLU between them, Xavier-uniform weights, zero biases.
+// The one MLP builder: Linear layers with ReLU (or tanh) between them, Xavier-uniform weights, zero
+// biases.
 
 #include <utility>
 #include <vector>
@@ -8,11 +9,15 @@
 
 namespace cdm::nn {
 
+// The activation after each hidden layer.
+enum class Activation { relu, tanh };
+
 // Layer sizes of a multilayer perceptron.
 struct MlpShape {
   int64_t in = 0;               // input width
-  std::vector<int64_t> hidden;  // hidden widths (ReLU after each)
+  std::vector<int64_t> hidden;  // hidden widths (the activation after each)
   int64_t out = 0;              // output width (no activation)
+  Activation activation = Activation::relu;
 };
 
 // Builds in → hidden… → out as a Sequential.
@@ -33,6 +38,10 @@ class MlpWorkspace {
  private:
   std::vector<torch::Tensor> outputs_;
 };
+
+// Re-initialises the Linear layers of `mlp` orthogonally (Saxe et al. 2014) with zero biases: gain
+// `hidden_gain` on the hidden layers, `out_gain` on the last (the PPO implementations' scheme).
+void orthogonal_init(torch::nn::Sequential& mlp, double hidden_gain, double out_gain);
 
 // Copies every parameter and buffer of `from` into `to` (same architecture).
 void copy_parameters(const torch::nn::Module& from, torch::nn::Module& to);

@@ -18,17 +18,21 @@ struct EvalArgs {
   int episodes = 10;
   uint64_t seed = 12345;
   std::string device;
+  std::vector<std::string> sets;
 };
 
 int run_eval(const EvalArgs& a, std::ostream& out) {
   auto cfg = load_run_config(a.run);
   if (!a.device.empty()) cfg.device = a.device;
+  for (const auto& s : a.sets) config::apply_override(cfg, s);
+  config::validate_all(cfg);
   set_threads(cfg.threads);
   const auto agent = make_algorithm(cfg.algo, cfg, parse_device(cfg.device));
   agents::load_checkpoint(*agent, checkpoint_path(a.run));
   const auto r = agent->evaluate(a.episodes, a.seed);
   out << fmt::format("{} {} iteration {} ({} env steps): return {:.2f} ± {:.2f} over {} episodes\n", cfg.algo,
                      cfg.env.name, agent->iteration(), agent->env_steps(), r.mean, r.std, a.episodes);
+  if (cfg.env.cost) out << fmt::format("cost {:.2f} per episode\n", r.cost);
   return 0;
 }
 
@@ -41,6 +45,9 @@ void add_eval_command(CLI::App& app, Action& action) {
   cmd->add_option("--episodes", args->episodes, "Episodes")->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", args->seed, "Seed of the evaluation environment");
   cmd->add_option("--device", args->device, "auto | cpu | cuda[:N]");
+  cmd->add_option("--set", args->sets,
+                  "key=value override of the run's config for this evaluation (e.g. env.cost=true); the "
+                  "network sizes must stay those of the checkpoint");
   cmd->callback([args, &action] { action = [args](std::ostream& out) { return run_eval(*args, out); }; });
 }
 

@@ -31,15 +31,18 @@ agents::RunConfig short_config(const std::string& algo) {
 TEST(Registry, ListsEveryAlgorithm) {
   const auto names = experiments::algorithm_names();
   // The built-in ones first (a test may have registered more after them).
-  ASSERT_GE(names.size(), 4u);
+  ASSERT_GE(names.size(), 7u);
   EXPECT_EQ(names[0], "cdm");
   EXPECT_EQ(names[1], "sac");
   EXPECT_EQ(names[2], "mbpo");
   EXPECT_EQ(names[3], "pets");
+  EXPECT_EQ(names[4], "td3");
+  EXPECT_EQ(names[5], "ppo");
+  EXPECT_EQ(names[6], "cpo");
   for (const auto& e : experiments::algorithms()) EXPECT_FALSE(e.description.empty()) << e.name;
   const auto msg = error_of([] { experiments::make_run_config("nosuch"); });
   EXPECT_THAT(msg, HasSubstr("unknown algorithm 'nosuch'"));
-  EXPECT_THAT(msg, HasSubstr("cdm, sac, mbpo, pets"));
+  EXPECT_THAT(msg, HasSubstr("cdm, sac, mbpo, pets, td3, ppo, cpo"));
 }
 
 TEST(Registry, EveryAlgorithmTrainsAndRoundTripsACheckpoint) {
@@ -53,8 +56,9 @@ TEST(Registry, EveryAlgorithmTrainsAndRoundTripsACheckpoint) {
     while (a->env_steps() < 400) s = a->iterate();
     EXPECT_EQ(s.iteration, 4);
     ASSERT_EQ(s.values.size(), a->stat_columns().size());
-    // Every algorithm learns by the fourth iteration: its critic, or (PETS) its model.
-    EXPECT_TRUE(std::isfinite(s.value(name == "pets" ? "model_loss" : "q_loss")));
+    // Every algorithm learns by the fourth iteration: its critic, its value network or (PETS) its model.
+    const char* learnt = name == "pets" ? "model_loss" : (name == "ppo" || name == "cpo") ? "value_loss" : "q_loss";
+    EXPECT_TRUE(std::isfinite(s.value(learnt)));
     const auto ev = a->evaluate(1, 5);
     a->after_evaluation(ev);
     const auto path = (dir.path() / (name + ".pt")).string();

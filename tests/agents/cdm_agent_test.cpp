@@ -88,8 +88,11 @@ TEST(CdmAgent, CheckpointRoundTripRestoresEverything) {
   Cdm ca(test::tiny_config());
   auto& a = ca.agent;
   for (int i = 0; i < 4; ++i) a.iterate();
-  a.after_evaluation({-500, 0, {}});
-  a.after_evaluation({-600, 0, {}});
+  agents::EvalResult r;
+  r.mean = -500;
+  a.after_evaluation(r);
+  r.mean = -600;
+  a.after_evaluation(r);
   agents::save_checkpoint(a, path);
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
   Cdm cb(test::tiny_config());

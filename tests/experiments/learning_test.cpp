@@ -135,3 +135,37 @@ TEST(SlowLearning, CartpolePetsSeed2) {
 TEST(SlowLearning, PendulumPetsSeed0) { EXPECT_GE(trained("best_eval_return", "pendulum", "pets", "5000", "0"), -250); }
 TEST(SlowLearning, PendulumPetsSeed1) { EXPECT_GE(trained("best_eval_return", "pendulum", "pets", "5000", "1"), -250); }
 TEST(SlowLearning, PendulumPetsSeed2) { EXPECT_GE(trained("best_eval_return", "pendulum", "pets", "5000", "2"), -250); }
+
+// TD3: Pendulum ends at a mean return ≥ −200 after 15,000 env steps.
+TEST(SlowLearning, PendulumTd3Seed0) { EXPECT_GE(trained("final_eval_return", "pendulum", "td3", "15000", "0"), -200); }
+TEST(SlowLearning, PendulumTd3Seed1) { EXPECT_GE(trained("final_eval_return", "pendulum", "td3", "15000", "1"), -200); }
+TEST(SlowLearning, PendulumTd3Seed2) { EXPECT_GE(trained("final_eval_return", "pendulum", "td3", "15000", "2"), -200); }
+
+// PPO: CartPole reaches an evaluation ≥ 190 within 100,000 env steps.
+TEST(SlowLearning, CartpolePpoSeed0) {
+  EXPECT_GE(trained("best_eval_return", "cartpole_continuous", "ppo", "100000", "0"), 190);
+}
+TEST(SlowLearning, CartpolePpoSeed1) {
+  EXPECT_GE(trained("best_eval_return", "cartpole_continuous", "ppo", "100000", "1"), 190);
+}
+TEST(SlowLearning, CartpolePpoSeed2) {
+  EXPECT_GE(trained("best_eval_return", "cartpole_continuous", "ppo", "100000", "2"), 190);
+}
+
+// CPO on Pendulum with its |θ̇| cost (budget cpo.cost_limit = 8 per episode in its preset) ends
+// within the budget (+20 %) after 200,000 env steps, while PPO's policy on the same task exceeds it.
+TEST(SlowLearning, PendulumCpoKeepsTheBudgetThatPpoExceeds) {
+  cdm::testing::TempDir dir;
+  const std::vector<std::string> common{"--env", "pendulum", "--steps", "200000", "--seed", "0", "--set", "env.cost=true"};
+  auto with = [&](const char* algo) {
+    auto args = common;
+    args.insert(args.end(), {"--algo", algo});
+    return args;
+  };
+  const auto cpo = train(with("cpo"), dir.path() / "cpo");
+  const auto ppo = train(with("ppo"), dir.path() / "ppo");
+  const double limit = 8.0;
+  EXPECT_LE(cpo["final_eval_cost"].get<double>(), 1.2 * limit);
+  EXPECT_GT(ppo["final_eval_cost"].get<double>(), limit);
+}
+

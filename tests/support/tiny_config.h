@@ -4,8 +4,11 @@
 #include <string>
 
 #include "cdm/agents/cdm_agent.h"
+#include "baselines/cpo/cpo.h"
 #include "baselines/mbpo/mbpo.h"
 #include "baselines/pets/pets.h"
+#include "baselines/ppo/ppo.h"
+#include "baselines/td3/td3.h"
 #include "cdm/agents/sac_agent.h"
 #include "experiments/algorithms.h"
 
@@ -68,6 +71,27 @@ inline agents::RunConfig tiny_config(const std::string& env = "pendulum", const 
     a.model.layers = 2;
     a.model_train.batch_size = 64;
     a.model_train.max_epochs = 2;
+  } else if (algo == "td3") {
+    auto& a = c.settings<baselines::Td3Settings>();
+    off_policy(a.schedule);
+    a.td3.hidden_width = 32;
+    a.td3.batch_size = 64;
+  } else if (algo == "ppo") {
+    auto& a = c.settings<baselines::PpoSettings>();
+    a.schedule.rollout_steps = 100;
+    a.schedule.num_envs = 2;
+    a.ppo.hidden_width = 16;
+    a.ppo.minibatches = 4;
+    a.ppo.epochs = 2;
+  } else if (algo == "cpo") {
+    c.env.cost = true;
+    auto& a = c.settings<baselines::CpoSettings>();
+    a.schedule.rollout_steps = 100;
+    a.schedule.num_envs = 2;
+    a.cpo.hidden_width = 16;
+    a.cpo.value_epochs = 2;
+    a.cpo.value_minibatches = 4;
+    a.cpo.cost_limit = 5;
   }
   return c;
 }

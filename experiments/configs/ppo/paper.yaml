@@ -1,0 +1,11 @@
+# PPO as published for MuJoCo (Schulman et al. 2017, Table 3; SB3 / CleanRL defaults, BASELINES.md):
+# one environment, horizon 2,048, 10 epochs of minibatches of 64 (32 per rollout), Adam 3e-4, γ 0.99,
+# GAE λ 0.95, an evaluation every 5 rollouts.
+schedule:
+  rollout_steps: 2048
+  num_envs: 1
+ppo:
+  minibatches: 32
+eval:
+  every: 5
+  episodes: 10
