@@ -119,6 +119,15 @@ TEST(Cli, TrainAndEval) {
   ASSERT_EQ(e.code, 0) << e.err;
   EXPECT_THAT(e.out, HasSubstr("400 env steps"));
   EXPECT_THAT(e.out, HasSubstr("over 2 episodes"));
+  EXPECT_THAT(e.out, ::testing::Not(HasSubstr("cost")));
+  // The saved policy under the environment's constraint, and a bad override.
+  const auto c = cdm::testing::run_cli({"eval", "--run", dir, "--episodes", "2", "--set", "env.cost=true"});
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_THAT(c.out, HasSubstr("cost "));
+  EXPECT_THAT(c.out, HasSubstr("per episode"));
+  const auto bad = cdm::testing::run_cli({"eval", "--run", dir, "--set", "env.cost_threshold=-1"});
+  EXPECT_NE(bad.code, 0);
+  EXPECT_THAT(bad.err, HasSubstr("env.cost_threshold"));
 }
 
 TEST(Cli, TrainRejectsBadConfig) {
@@ -246,4 +255,47 @@ TEST(TrainRun, SacRunDirectoryHasItsOwnColumnsAndResumes) {
   more.steps = 500;
   EXPECT_EQ(experiments::train_run(more, o).env_steps, 500);
   EXPECT_EQ(read_rows(dir / "metrics.csv", "sac").size(), 5u);
+}
+
+TEST(TrainRun, WithTheEnvironmentsCostEveryAlgorithmReportsEvalCost) {
+  cdm::testing::TempDir tmp;
+  for (const char* algo : {"sac", "ppo", "cpo"}) {
+    SCOPED_TRACE(algo);
+    const auto dir = tmp.path() / algo;
+    experiments::RunOptions o;
+    o.out_dir = dir.string();
+    o.progress = false;
+    auto cfg = test::tiny_config("pendulum", algo);
+    cfg.env.cost = true;
+    cfg.steps = 400;
+    experiments::train_run(cfg, o);
+    std::ifstream in(dir / "metrics.csv");
+    std::string header, row;
+    std::getline(in, header);
+    EXPECT_THAT(header, HasSubstr("train_return,eval_cost"));
+    std::getline(in, row);
+    // The untrained Pendulum policy: a cost between 0 and the episode length.
+    std::stringstream ss(row);
+    std::vector<std::string> f;
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_GE(f.size(), 7u);
+    const double cost = std::stod(f[6]);
+    EXPECT_GE(cost, 0.0);
+    EXPECT_LE(cost, 200.0);
+    const auto summary = nlohmann::json::parse(read_file(dir / "summary.json"));
+    ASSERT_TRUE(summary.contains("final_eval_cost"));
+    EXPECT_GE(summary["final_eval_cost"].get<double>(), 0.0);
+  }
+  // Without it: no column.
+  const auto dir = tmp.path() / "plain";
+  experiments::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  auto cfg = test::tiny_config("pendulum", "sac");
+  cfg.steps = 200;
+  experiments::train_run(cfg, o);
+  std::ifstream in(dir / "metrics.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_THAT(header, ::testing::Not(HasSubstr("eval_cost")));
 }
