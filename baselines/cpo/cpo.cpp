@@ -206,8 +206,9 @@ agents::IterationStats Cpo::iterate() {
 
   agents::IterationStats stats;
   stats.iteration = runner_.iteration() + 1;
-  stats.train_return = runner_.take_train_return();
-  const double train_cost = runner_.take_train_cost();
+  const auto episodes = runner_.take_train_episodes();
+  stats.train_return = episodes.mean_return;
+  const double train_cost = episodes.mean_cost;
   runner_.check_finite("value_loss", value_loss);
   runner_.check_finite("cost_value_loss", cost_value_loss);
   runner_.check_parameters("policy", *policy_);

@@ -141,8 +141,9 @@ agents::IterationStats Ppo::iterate() {
   }
   agents::IterationStats stats;
   stats.iteration = runner_.iteration() + 1;
-  stats.train_return = runner_.take_train_return();
-  const double train_cost = runner_.take_train_cost();
+  const auto episodes = runner_.take_train_episodes();
+  stats.train_return = episodes.mean_return;
+  const double train_cost = episodes.mean_cost;
   const double policy_loss = policy_loss_sum / count, value_loss = value_loss_sum / count;
   runner_.check_finite("policy_loss", policy_loss);
   runner_.check_finite("value_loss", value_loss);

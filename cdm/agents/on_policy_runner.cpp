@@ -181,17 +181,16 @@ EvalResult OnPolicyRunner::evaluate(const MeanPolicy& policy, int episodes, uint
       episodes, seed);
 }
 
-double OnPolicyRunner::take_train_return() {
-  const double r = finished_episodes_ > 0 ? finished_return_sum_ / finished_episodes_ : std::nan("");
-  finished_return_sum_ = 0.0;
-  return r;
-}
-
-double OnPolicyRunner::take_train_cost() {
-  const double c = finished_episodes_ > 0 ? finished_cost_sum_ / finished_episodes_ : std::nan("");
-  finished_cost_sum_ = 0.0;
+OnPolicyRunner::TrainEpisodes OnPolicyRunner::take_train_episodes() {
+  const double nan = std::nan("");
+  TrainEpisodes t{nan, nan};
+  if (finished_episodes_ > 0) {
+    t.mean_return = finished_return_sum_ / finished_episodes_;
+    t.mean_cost = finished_cost_sum_ / finished_episodes_;
+  }
+  finished_return_sum_ = finished_cost_sum_ = 0.0;
   finished_episodes_ = 0;
-  return c;
+  return t;
 }
 
 void OnPolicyRunner::check_finite(const char* what, double value) const {

@@ -70,9 +70,12 @@ class OnPolicyRunner {
   // Normalised observations [B, n] of raw ones, with the current statistics (identity when off).
   torch::Tensor normalize_obs(const torch::Tensor& raw) const;
 
-  // Mean return / cost of the training episodes finished since the last call (NaN if none).
-  double take_train_return();
-  double take_train_cost();
+  // Mean return and cost of the training episodes finished since the last call (NaN if none).
+  struct TrainEpisodes {
+    double mean_return;
+    double mean_cost;
+  };
+  TrainEpisodes take_train_episodes();
   void finish_iteration() { ++iteration_; }
 
   void check_finite(const char* what, double value) const;

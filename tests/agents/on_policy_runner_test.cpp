@@ -55,7 +55,10 @@ TEST(OnPolicyRunner, CollectsBatchedRolloutsWithTruncationsApartFromTerminations
   EXPECT_FALSE(torch::equal(r.obs[0][0], r.obs[0][1]));
   // Unnormalised rewards are Pendulum's (≤ 0); the training return is the finished episodes'.
   EXPECT_LE(r.rewards.max().item<double>(), 0.0);
-  EXPECT_LT(runner.take_train_return(), -100.0);
+  const auto episodes = runner.take_train_episodes();
+  EXPECT_LT(episodes.mean_return, -100.0);
+  EXPECT_EQ(episodes.mean_cost, 0.0);  // no env.cost
+  EXPECT_TRUE(std::isnan(runner.take_train_episodes().mean_return));  // taken
 }
 
 TEST(OnPolicyRunner, StopsAtTheRunsStepsAndMarksTerminations) {
