@@ -154,13 +154,14 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
     throw InputError(fmt::format("run directory '{}' already holds a run; use --resume or another --out", o.out_dir));
   }
   config::validate_all(config);
-  fs::create_directories(dir / "checkpoints");
-  add_log_file((dir / "log.txt").string());
-  write_text_atomic((dir / "config.yaml").string(), config::to_yaml(config));
-
+  // The algorithm is made before anything is written, so that a setting it refuses (e.g. CPO
+  // without env.cost) leaves no run directory behind.
   const torch::Device device = parse_device(config.device);
   set_threads(config.threads);
   const auto algorithm = make_algorithm(config.algo, config, device);
+  fs::create_directories(dir / "checkpoints");
+  add_log_file((dir / "log.txt").string());
+  write_text_atomic((dir / "config.yaml").string(), config::to_yaml(config));
   auto& agent = *algorithm;
   const std::string header = metrics_header(agent, config.env.cost);
   KeptMetrics kept;

@@ -146,7 +146,14 @@ TEST(Cli, TrainRejectsBadConfig) {
   r = cdm::testing::run_cli({"eval", "--run", (tmp.path() / "none").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("not a run directory"));
-  EXPECT_FALSE(fs::exists(dir + "/config.yaml"));
+  // A setting the algorithm refuses when it is made: no run directory is left behind.
+  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--algo", "cpo", "--out", dir, "--set", "env.cost=false"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("env.cost"));
+  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--out", dir, "--set", "env.cost_threshold=-2"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("env.cost_threshold"));
+  EXPECT_FALSE(fs::exists(dir));
 }
 
 TEST(Readme, DocumentsEveryConfigKey) {

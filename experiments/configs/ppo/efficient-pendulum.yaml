@@ -1,6 +1,7 @@
 # Pendulum: rl-baselines3-zoo's tuned PPO for Pendulum-v1 (hyperparams/ppo.yml: 4 environments ×
 # 1,024 steps, minibatches of 64, 10 epochs, γ 0.9, GAE λ 0.95, learning rate 1e-3, clip 0.2,
-# normalisation on) without its state-dependent exploration (gSDE), which is not implemented here.
+# normalisation on). rl-zoo also explores with gSDE (state-dependent noise); this PPO's exploration is
+# the state-independent Gaussian of BASELINES.md.
 schedule:
   rollout_steps: 4096
   num_envs: 4
