@@ -92,6 +92,8 @@ KeptMetrics truncate_metrics(const std::string& path, const std::string& header,
 
 }  // namespace
 
+uint64_t evaluation_seed(int64_t run_seed) { return derive_seed(static_cast<uint64_t>(run_seed), kStreamEval); }
+
 std::string checkpoint_path(const std::string& dir) { return (fs::path(dir) / "checkpoints" / "latest.pt").string(); }
 
 namespace {
@@ -193,7 +195,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
     const bool last = agent.env_steps() >= config.steps;
     if (s.iteration % config.eval.every == 0 || last) {
       const auto ev = agent.evaluate(config.eval.episodes,
-                                     derive_seed(static_cast<uint64_t>(config.seed), kStreamEval + s.iteration));
+                                     evaluation_seed(config.seed));
       agent.after_evaluation(ev);
       const double wall = wall_offset + progress.elapsed();
       std::string row = fmt::format("{},{},{:.3f},{},{},{}", s.iteration, s.env_steps, wall, num(ev.mean),
@@ -216,7 +218,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   if (!evaluated_last && agent.iteration() > 0) {
     // Resumed past the end: report the stored final evaluation.
     const auto ev = agent.evaluate(config.eval.episodes,
-                                   derive_seed(static_cast<uint64_t>(config.seed), kStreamEval + agent.iteration()));
+                                   evaluation_seed(config.seed));
     summary.final_return = ev.mean;
     summary.final_return_std = ev.std;
     summary.final_cost = ev.cost;

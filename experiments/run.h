@@ -59,5 +59,9 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& options);
 agents::RunConfig load_run_config(const std::string& dir);
 // Path of the latest checkpoint of a run.
 std::string checkpoint_path(const std::string& dir);
+// Seed of every evaluation of a run (the training loop's and `cdm eval`'s default): derived from the
+// run's seed alone, so that each evaluation starts from the same set of states and its returns are
+// comparable across iterations (β_stab adapts to their differences).
+uint64_t evaluation_seed(int64_t run_seed);
 
 }  // namespace cdm::experiments

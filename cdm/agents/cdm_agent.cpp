@@ -77,8 +77,14 @@ CdmAgent::CdmAgent(const RunConfig& config, torch::Device device)
 }
 
 std::vector<std::string> CdmAgent::stat_columns() const {
-  return {"dynamics_loss", "metric_loss",   "contraction_rate", "energy_ratio",     "policy_loss",
-          "q_loss",        "entropy_alpha", "beta_stab",        "metric_condition", "stability_loss"};
+  return {"dynamics_loss", "metric_loss",      "contraction_rate",  "energy_ratio",      "policy_loss",
+          "q_loss",        "entropy_alpha",    "beta_stab",         "metric_condition",  "metric_lambda_min",
+          "metric_lambda_max", "stability_loss"};
+}
+
+void CdmAgent::after_evaluation(const EvalResult& result) {
+  // Warm-up evaluations (random actions, no model yet) say nothing about the term's effect.
+  if (stability_enabled()) stability_.update(result.mean);
 }
 
 bool CdmAgent::stability_enabled() const { return stability_.value() > 0.0 && model_trainings_ > 0; }
@@ -92,6 +98,11 @@ CdmAgent::ClosedLoop CdmAgent::closed_loop(models::GaussianPolicy& policy) {
   c.tangents.controller = [&policy](const torch::Tensor& x, const torch::Tensor& dx) {
     return policy->mean_action_tangent(x, dx);
   };
+  if (settings_.displacement.reduce == "weighted") {
+    const auto weights = [this] { return model_->weights(); };
+    c.f = contraction::combined_dynamics(std::move(c.f), weights);
+    c.tangents.f = contraction::combined_tangent(std::move(c.tangents.f), weights);
+  }
   return c;
 }
 
@@ -100,8 +111,10 @@ void CdmAgent::sac_update(Stats& stats) {
   const auto batch =
       rollouts_.mixed_batch(runner_.replay(), settings_.sac.batch_size, s.real_ratio, runner_.rng(), device_);
   ExtraPolicyLoss extra;
-  if (stability_enabled() && sac_->updates() % s.stability_every == 0) {
+  const bool joins = stability_enabled() && sac_->updates() % s.stability_every == 0;
+  if (joins) {
     const double weight = stability_.value();
+    stats.beta_stab = weight;
     const double beta = contraction::annealed_beta(settings_.contraction, metric_learner_->updates());
     const int64_t m = std::min<int64_t>(s.stability_batch, batch.size());
     const auto act = batch.act.slice(0, 0, m);
@@ -117,7 +130,10 @@ void CdmAgent::sac_update(Stats& stats) {
   const auto r = sac_->update(batch, extra);
   stats.q_loss += r.q_loss.item<double>();
   stats.policy_loss += r.policy_loss.item<double>();
-  stats.stability_loss += r.extra_loss.item<double>();
+  if (joins) {
+    stats.stability_loss += r.extra_loss.item<double>();
+    ++stats.stability_updates;
+  }
   ++stats.sac_updates;
 }
 
@@ -171,9 +187,8 @@ void CdmAgent::refresh_rollouts() {
 
 IterationStats CdmAgent::iterate() {
   const auto& s = settings_.schedule;
-  const double beta_stab = stability_.value();
   const double nan = std::nan("");
-  Stats stats{nan, nan, nan, nan, nan};
+  Stats stats{nan, nan, nan, nan, nan, nan, nan};
   const int64_t ready_at = runner_.ready_at(std::max<int64_t>(settings_.sac.batch_size, s.batch_size));
   runner_.collect_iteration(acting(*sac_, false), ready_at, [&] {
     for (int u = 0; u < s.updates_per_step; ++u) sac_update(stats);
@@ -184,7 +199,10 @@ IterationStats CdmAgent::iterate() {
     refresh_rollouts();
     const auto& real = runner_.replay();
     const auto states = real.sample(std::min<int64_t>(256, real.size()), runner_.rng(), device_).obs;
-    stats.metric_condition = metric_->spectrum(states).condition.mean().item<double>();
+    const auto spectrum = metric_->spectrum(states);
+    stats.metric_condition = spectrum.condition.mean().item<double>();
+    stats.metric_lambda_min = spectrum.lambda_min.min().item<double>();
+    stats.metric_lambda_max = spectrum.lambda_max.max().item<double>();
     for (int u = 0; u < s.policy_updates; ++u) sac_update(stats);
   }
   const int n = stats.sac_updates;
@@ -192,8 +210,9 @@ IterationStats CdmAgent::iterate() {
   if (n > 0) {
     runner_.check_finite("q_loss", q_loss);
     runner_.check_finite("policy_loss", policy_loss);
-    runner_.check_finite("stability_loss", mean_or_nan(stats.stability_loss, n));
   }
+  const double stability_loss = mean_or_nan(stats.stability_loss, stats.stability_updates);
+  if (stats.stability_updates > 0) runner_.check_finite("stability_loss", stability_loss);
   runner_.check_parameters("policy", *sac_->policy());
   runner_.check_parameters("critic", *sac_->critic());
   runner_.check_parameters("model", *model_);
@@ -209,9 +228,11 @@ IterationStats CdmAgent::iterate() {
                 {"policy_loss", policy_loss},
                 {"q_loss", q_loss},
                 {"entropy_alpha", sac_->alpha()},
-                {"beta_stab", beta_stab},
+                {"beta_stab", stats.beta_stab},
                 {"metric_condition", stats.metric_condition},
-                {"stability_loss", mean_or_nan(stats.stability_loss, n)}};
+                {"metric_lambda_min", stats.metric_lambda_min},
+                {"metric_lambda_max", stats.metric_lambda_max},
+                {"stability_loss", stability_loss}};
   runner_.finish_iteration();
   out.env_steps = runner_.env_steps();
   return out;

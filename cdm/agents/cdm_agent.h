@@ -74,8 +74,9 @@ class CdmAgent : public Algorithm {
   std::vector<std::string> stat_columns() const override;
   IterationStats iterate() override;
   EvalResult evaluate(int episodes, uint64_t seed) override;
-  // Adapts β_stab to the evaluation return.
-  void after_evaluation(const EvalResult& result) override { stability_.update(result.mean); }
+  // Adapts β_stab to the evaluation return once the stability term is active (after the warm-up
+  // and the first model fit); the loop's evaluations start from one fixed set of states.
+  void after_evaluation(const EvalResult& result) override;
   int64_t env_steps() const override { return runner_.env_steps(); }
   int64_t iteration() const override { return runner_.iteration(); }
   std::string fingerprint() const override;
@@ -94,8 +95,10 @@ class CdmAgent : public Algorithm {
   // What one iteration measured (NaN where a quantity was not computed).
   struct Stats {
     double dynamics_loss, metric_loss, contraction_rate, energy_ratio, metric_condition;
+    double metric_lambda_min, metric_lambda_max;
     double policy_loss = 0.0, q_loss = 0.0, stability_loss = 0.0;
-    int sac_updates = 0;
+    double beta_stab = 0.0;  // the weight the stability term was applied with (0: it did not join)
+    int sac_updates = 0, stability_updates = 0;
   };
   // The learned model closed by a policy's mean action, as the contraction terms see it.
   struct ClosedLoop {

@@ -11,7 +11,28 @@ void DisplacementConfig::visit(config::Visitor& v) {
   v.renamed("displacement", "displacement.method");
   v.field("loop", loop, "closed: displaced states act with pi(x + xi); open: the action is held fixed (paper)",
           {"closed", "open"});
-  v.field("reduce", reduce, "combination of the ensemble members' next energies", {"mean", "max"});
+  v.field("reduce", reduce,
+          "ensemble members in E_{t+1}: the energy of the combined model sum_k softmax(w)_k f_k (weighted, paper), "
+          "or the mean or max of the members' energies",
+          {"weighted", "mean", "max"});
+}
+
+Dynamics combined_dynamics(Dynamics f, std::function<torch::Tensor()> weights) {
+  return [f = std::move(f), weights](const torch::Tensor& obs, const torch::Tensor& act) {
+    const auto y = f(obs, act);
+    const auto w = weights().view({-1, 1, 1});
+    return (y * w).sum(0, /*keepdim=*/true);
+  };
+}
+
+DynamicsTangent combined_tangent(DynamicsTangent f, std::function<torch::Tensor()> weights) {
+  if (!f) return {};
+  return [f = std::move(f), weights](const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& d_obs,
+                                     const torch::Tensor& d_act) {
+    auto [y, dy] = f(obs, act, d_obs, d_act);
+    const auto w = weights().view({-1, 1, 1});
+    return std::pair{(y * w).sum(0, /*keepdim=*/true), (dy * w).sum(0, /*keepdim=*/true)};
+  };
 }
 
 torch::Tensor sample_displacements(const torch::Tensor& x, double sigma) { return torch::randn_like(x) * sigma; }

@@ -40,7 +40,7 @@ struct DisplacementConfig : config::Section {
   double sigma = 0.01;
   std::string method = "jvp";
   std::string loop = "closed";
-  std::string reduce = "mean";
+  std::string reduce = "weighted";
   void visit(config::Visitor& v) override;
 };
 
@@ -50,6 +50,13 @@ struct Displacements {
   torch::Tensor next_state;  // [K, B, n], f(x, u)
   torch::Tensor delta_next;  // [K, B, n], δx'
 };
+
+// The paper's combined model f_θ = Σ_k w_k f_k as one member ([1, B, n]), with the weights [K]
+// read at each call (they are learned). Its linearisation is the weighted sum of the members'
+// (Σ_k w_k ∂f_k), so its energy is reduce = "weighted".
+Dynamics combined_dynamics(Dynamics f, std::function<torch::Tensor()> weights);
+// The same for the forward-mode version; an empty f gives an empty result.
+DynamicsTangent combined_tangent(DynamicsTangent f, std::function<torch::Tensor()> weights);
 
 // Draws ξ ~ N(0, σ²I) of the shape and type of x (LibTorch's generator).
 torch::Tensor sample_displacements(const torch::Tensor& x, double sigma);

@@ -1,5 +1,9 @@
 #include "cdm/contraction/energy.h"
 
+#include <fmt/format.h>
+
+#include "cdm/core/error.h"
+
 namespace cdm::contraction {
 
 Energies energies(models::ContractionMetric& metric, const torch::Tensor& x, const Displacements& d,
@@ -8,6 +12,11 @@ Energies energies(models::ContractionMetric& metric, const torch::Tensor& x, con
   e.metric_now = metric->forward(x);
   e.now = models::quadratic_form(e.metric_now, d.xi);
   const auto per_member = metric->energy(d.next_state, d.delta_next);  // [K, B]
+  if (reduce == "weighted" && per_member.size(0) != 1) {
+    throw Error(fmt::format("displacement.reduce = weighted needs the combined model's prediction (one member, "
+                            "combined_dynamics()); got {} members",
+                            per_member.size(0)));
+  }
   e.next = reduce == "max" ? std::get<0>(per_member.max(0)) : per_member.mean(0);
   return e;
 }

@@ -17,7 +17,9 @@ struct Energies {
   torch::Tensor metric_now;   // [B, n, n], M(x_t)
 };
 
-// Evaluates the metric at x and at the members' next states and forms the energies.
+// Evaluates the metric at x and at the members' next states and forms the energies. `reduce`:
+// "mean" or "max" over the members, "weighted" for a single (combined) member, see
+// combined_dynamics().
 Energies energies(models::ContractionMetric& metric, const torch::Tensor& x, const Displacements& d,
                   const std::string& reduce);
 

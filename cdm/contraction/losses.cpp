@@ -11,7 +11,7 @@ namespace cdm::contraction {
 
 void ContractionLossConfig::visit(config::Visitor& v) {
   v.field("alpha", alpha, "contraction rate: E_{t+1} <= alpha^2 E_t counts as contracting", config::open(0, 1));
-  v.field("loss_form", form, "hinge on E_{t+1}/E_t - alpha^2 (ratio) or on E_{t+1} - alpha^2 E_t (raw, paper)",
+  v.field("loss_form", form, "hinge on E_{t+1}/E_t - alpha^2 (ratio) or on E_{t+1} - alpha^2 E_t in units of the batch's mean E_t (raw, paper)",
           {"ratio", "raw"});
   v.field("beta_start", beta_start, "softplus temperature beta at the first metric update", config::positive());
   v.field("beta_end", beta_end, "softplus temperature beta after annealing", config::positive());
@@ -40,8 +40,14 @@ double annealed_beta(const ContractionLossConfig& c, int64_t update) {
 torch::Tensor contraction_loss(const torch::Tensor& e_now, const torch::Tensor& e_next, double alpha, double beta,
                                const std::string& form) {
   const double a2 = alpha * alpha;
-  const auto gap = form == "raw" ? e_next - a2 * e_now : e_next / e_now - a2;
-  return torch::softplus(gap, beta).mean();
+  if (form == "raw") {
+    // The paper's gap, measured in units of the batch's mean E_t: the energies are O(σ²) ≈ 1e-4,
+    // where softplus(β·gap)/β would sit at log(2)/β for every pair. Like the ratio form the loss is
+    // then invariant to a common scale of M; unlike it, pairs weigh in proportion to their energy.
+    const auto scale = e_now.mean().clamp_min(1e-30);
+    return torch::softplus((e_next - a2 * e_now) / scale, beta).mean();
+  }
+  return torch::softplus(e_next / e_now - a2, beta).mean();
 }
 
 torch::Tensor symmetry_penalty(const torch::Tensor& M) {

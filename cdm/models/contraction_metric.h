@@ -4,7 +4,12 @@
 // An MLP maps the (normalised) state to n(n+1)/2 numbers z, placed in a lower-triangular L with
 // diagonal softplus(z) + 0.01 and off-diagonal 0.1·tanh(z). With an upper bound m̄ > 0, L is scaled
 // per state by min(1, sqrt((m̄ − ε)/‖L‖²_F)); since λ_max(LLᵀ) ≤ ‖L‖²_F this guarantees
-// ε·I ⪯ M(x) ⪯ m̄·I.
+// ε·I ⪯ M(x) ⪯ m̄·I, on by default (m̄ = 10): the policy cannot lower E_{t+1}/E_t by steering into
+// states where M is small by more than the factor m̄/ε, and Theorem 2's M̄ is finite. The bound is
+// on the Frobenius norm rather than the spectral norm σ_max(L)² because the energies never form M:
+// ‖L‖²_F is one sum of squares of the packed entries (smooth, no decomposition), where σ_max
+// would take an SVD per state and ensemble member at every energy; the price is a bound up to n
+// times looser than needed (λ_max ≥ ‖L‖²_F/n), so the spectrum's largest value can end below m̄.
 
 #include <vector>
 
@@ -22,7 +27,7 @@ struct ContractionMetricConfig : config::Section {
   double epsilon = 1e-3;
   double diag_offset = 0.01;
   double offdiag_scale = 0.1;
-  double max_eigenvalue = 0.0;
+  double max_eigenvalue = 10.0;
   bool fixed_identity = false;
   void visit(config::Visitor& v) override;
   void validate() const override;

@@ -62,9 +62,40 @@ TEST(CdmAgent, IterationsAdvanceCountersAndReportLosses) {
   EXPECT_GT(s.value("stability_loss"), 0.0);
   ASSERT_EQ(s.values.size(), agent.stat_columns().size());
   for (size_t i = 0; i < s.values.size(); ++i) EXPECT_EQ(s.values[i].first, agent.stat_columns()[i]);
+  EXPECT_EQ(s.value("beta_stab"), agent.beta_stab());
+  EXPECT_GT(s.value("metric_lambda_min"), 0.0);
+  EXPECT_LE(s.value("metric_lambda_max"), agent.settings().metric.max_eigenvalue);
+  EXPECT_GE(s.value("metric_lambda_max"), s.value("metric_lambda_min"));
+  // Evaluation is a function of its seed: the same seed repeats every return, another changes them.
   const auto ev = agent.evaluate(2, 7);
-  EXPECT_EQ(ev.returns.size(), 2u);
-  EXPECT_LE(ev.mean, 0.0);
+  ASSERT_EQ(ev.returns.size(), 2u);
+  EXPECT_EQ(agent.evaluate(2, 7).returns, ev.returns);
+  EXPECT_NE(agent.evaluate(2, 8).returns, ev.returns);
+  EXPECT_NEAR(ev.mean, 0.5 * (ev.returns[0] + ev.returns[1]), 1e-9);
+}
+
+TEST(CdmAgent, BetaStabAdaptsOnlyOnceTheStabilityTermIsActive) {
+  Cdm c(test::tiny_config());
+  auto& agent = c.agent;
+  const double init = agent.settings().stability.beta_stab_init;
+  agents::EvalResult r;
+  for (int i = 0; i < 2; ++i) {
+    const auto s = agent.iterate();  // warm-up: random actions, no model
+    EXPECT_EQ(s.value("beta_stab"), 0.0);
+    EXPECT_TRUE(std::isnan(s.value("stability_loss")));
+    r.mean = -1000.0 * (i + 1);  // a falling return would raise beta_stab
+    agent.after_evaluation(r);
+    EXPECT_EQ(agent.beta_stab(), init);
+  }
+  agent.iterate();  // ends the warm-up and fits the model
+  r.mean = -500.0;
+  agent.after_evaluation(r);  // the reference
+  EXPECT_EQ(agent.beta_stab(), init);
+  r.mean = -600.0;
+  agent.after_evaluation(r);
+  EXPECT_DOUBLE_EQ(agent.beta_stab(), init * agent.settings().stability.increase);
+  const auto s = agent.iterate();
+  EXPECT_EQ(s.value("beta_stab"), agent.beta_stab());
 }
 
 TEST(CdmAgent, StabilityTermJoinsOnlyEveryKthUpdate) {
@@ -79,7 +110,31 @@ TEST(CdmAgent, StabilityTermJoinsOnlyEveryKthUpdate) {
   ASSERT_GT(agent.learner().updates(), before);
   ASSERT_LT(agent.learner().updates(), 1000);
   EXPECT_TRUE(std::isfinite(s.value("q_loss")));
-  EXPECT_EQ(s.value("stability_loss"), 0.0);  // with stability_every = 1 the same run gives > 0 (test above)
+  // The term joined no update: no loss, and the logged weight is the one applied, none.
+  EXPECT_TRUE(std::isnan(s.value("stability_loss")));
+  EXPECT_EQ(s.value("beta_stab"), 0.0);
+}
+
+TEST(CdmAgent, StabilityWeightLoggedWithEveryKIsTheAppliedOne) {
+  auto config = test::tiny_config();
+  config.settings<agents::CdmSettings>().schedule.stability_every = 3;
+  Cdm c(config);
+  auto& agent = c.agent;
+  for (int i = 0; i < 3; ++i) agent.iterate();
+  const double weight = agent.beta_stab();
+  const auto s = agent.iterate();
+  EXPECT_EQ(s.value("beta_stab"), weight);
+  EXPECT_GT(s.value("stability_loss"), 0.0);
+  // The logged loss is the mean of the weighted term over the updates it joined: it scales with
+  // the weight (the same run with twice the weight logs twice the loss, up to the trajectories'
+  // divergence, which one iteration of identical seeds does not reach before the term first acts).
+  auto doubled = config;
+  doubled.settings<agents::CdmSettings>().stability.beta_stab_init = 2 * weight;
+  Cdm d(doubled);
+  for (int i = 0; i < 3; ++i) d->iterate();
+  const auto sd = d->iterate();
+  EXPECT_EQ(sd.value("beta_stab"), 2 * weight);
+  EXPECT_GT(sd.value("stability_loss"), 1.2 * s.value("stability_loss"));
 }
 
 TEST(CdmAgent, CheckpointRoundTripRestoresEverything) {
@@ -100,6 +155,7 @@ TEST(CdmAgent, CheckpointRoundTripRestoresEverything) {
   agents::load_checkpoint(b, path);
   EXPECT_EQ(b.env_steps(), a.env_steps());
   EXPECT_EQ(b.iteration(), a.iteration());
+  ASSERT_NE(a.beta_stab(), a.settings().stability.beta_stab_init);  // the evaluations above moved it
   EXPECT_EQ(b.beta_stab(), a.beta_stab());
   EXPECT_EQ(b.replay().size(), a.replay().size());
   const auto pa = all_parameters(a), pb = all_parameters(b);

@@ -428,3 +428,36 @@ TEST(SacLearner, GradientClippingBoundsTheStep) {
 
 }  // namespace
 }  // namespace cdm::agents
+
+namespace cdm::agents {
+namespace {
+
+TEST(SacLearner, BellmanTargetStopsAtTerminalTransitions) {
+  // A terminal transition's target is its reward alone: y = r + γ(1 − d)·V(s') with d = 1.
+  for (const double terminated : {1.0, 0.0}) {
+    seed_torch(4);
+    SacLearner learner(3, 1, {}, {}, small_config(), kCpu);
+    {
+      // Large target values, so that a bootstrapped term cannot hide in the rounding.
+      torch::NoGradGuard no_grad;
+      for (auto& p : learner.target_critic()->parameters()) p.add_(torch::randn_like(p) * 0.5);
+    }
+    auto b = random_batch(32, 3, 1, 5);
+    b.terminated = torch::full({32}, terminated);
+    torch::Tensor q;
+    {
+      torch::NoGradGuard no_grad;
+      q = learner.critic()->forward(b.obs, b.act).to(torch::kDouble);
+    }
+    const double reward_only = ((q - b.reward.to(torch::kDouble)).square().mean() * 2.0).item<double>();
+    const double q_loss = learner.update(b).q_loss.item<double>();
+    if (terminated == 1.0) {
+      EXPECT_NEAR(q_loss, reward_only, 1e-5 * reward_only);
+    } else {
+      EXPECT_GT(std::abs(q_loss - reward_only), 0.05 * reward_only);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cdm::agents

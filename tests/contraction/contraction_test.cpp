@@ -7,6 +7,7 @@
 #include "cdm/contraction/losses.h"
 #include "cdm/contraction/metric_learner.h"
 #include "cdm/contraction/stability.h"
+#include "cdm/core/error.h"
 #include "cdm/core/random.h"
 #include "cdm/models/dynamics_ensemble.h"
 #include "cdm/models/gaussian_policy.h"
@@ -298,4 +299,90 @@ TEST(Diagnostics, RateAndRatio) {
   const auto d = diagnose(e, 0.95);
   EXPECT_DOUBLE_EQ(d.contraction_rate, 0.5);
   EXPECT_NEAR(d.energy_ratio, (0.5 + 1.0 + 0.5 + 2.0) / 4, 1e-7);
+}
+
+TEST(ContractionLoss, RawHingeSeparatesContractingFromExpandingPairsAtTheEnergiesScale) {
+  // Energies of σ = 0.01 displacements are O(1e-4); the hinge must still tell the pairs apart.
+  for (const double scale : {1e-6, 1e-4, 1.0}) {
+    const auto e_now = torch::full({64}, scale, torch::kDouble) * (1 + torch::rand({64}, torch::kDouble));
+    const double beta = 10.0, alpha = 0.95;
+    const double contracting = contraction_loss(e_now, 0.5 * e_now, alpha, beta, "raw").item<double>();
+    const double expanding = contraction_loss(e_now, 2.0 * e_now, alpha, beta, "raw").item<double>();
+    // softplus(β·g)/β at the normalised gaps g = −0.4025·E/Ē and +1.0975·E/Ē.
+    EXPECT_LT(contracting, std::log(2.0) / beta) << scale;
+    EXPECT_GT(expanding, 1.0) << scale;
+    EXPECT_GT(expanding, 10 * contracting) << scale;
+  }
+}
+
+TEST(ContractionLoss, RawHingeIsTheSoftplusOfTheNormalisedGap) {
+  const auto e_now = torch::tensor({1e-4, 3e-4}, torch::kDouble);
+  const auto e_next = torch::tensor({0.5e-4, 4e-4}, torch::kDouble);
+  const double beta = 2.0, a2 = 0.9 * 0.9, mean = 2e-4;
+  double expected = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double g = (e_next[i].item<double>() - a2 * e_now[i].item<double>()) / mean;
+    expected += std::log1p(std::exp(beta * g)) / beta / 2;
+  }
+  EXPECT_NEAR(contraction_loss(e_now, e_next, 0.9, beta, "raw").item<double>(), expected, 1e-12);
+}
+
+TEST(Energies, NextEnergyUsesTheMetricAtTheNextState) {
+  torch::manual_seed(3);
+  models::ContractionMetric metric(2, models::ContractionMetricConfig{});
+  metric->to(torch::kDouble);
+  const auto x = torch::randn({8, 2}, torch::kDouble);
+  Displacements d;
+  d.xi = torch::randn({8, 2}, torch::kDouble) * 0.01;
+  d.next_state = (x + 3.0).unsqueeze(0);  // far from x: M differs there
+  d.delta_next = torch::randn({1, 8, 2}, torch::kDouble) * 0.01;
+  torch::NoGradGuard g;
+  const auto e = energies(metric, x, d, "mean");
+  const auto M_next = metric->forward(d.next_state[0]);
+  const auto M_now = metric->forward(x);
+  EXPECT_TRUE(torch::allclose(e.next, models::quadratic_form(M_next, d.delta_next[0]), 1e-12, 1e-15));
+  EXPECT_FALSE(torch::allclose(e.next, models::quadratic_form(M_now, d.delta_next[0]), 1e-3, 0));
+  EXPECT_TRUE(torch::allclose(e.now, models::quadratic_form(M_now, d.xi), 1e-12, 1e-15));
+}
+
+TEST(Energies, MemberReductionsAreTheMeanTheMaxAndTheCombinedModel) {
+  const auto metric = identity_metric(2);
+  auto m = metric;
+  const auto x = torch::zeros({3, 2}, torch::kDouble);
+  Displacements d;
+  d.xi = torch::ones({3, 2}, torch::kDouble);
+  d.next_state = torch::zeros({2, 3, 2}, torch::kDouble);
+  // Member 0 moves the displacement to (1, 0), member 1 to (0, 3): energies 1 and 9.
+  d.delta_next = torch::zeros({2, 3, 2}, torch::kDouble);
+  d.delta_next.select(0, 0).select(1, 0).fill_(1.0);
+  d.delta_next.select(0, 1).select(1, 1).fill_(3.0);
+  EXPECT_TRUE(torch::allclose(energies(m, x, d, "mean").next, torch::full({3}, 5.0, torch::kDouble)));
+  EXPECT_TRUE(torch::allclose(energies(m, x, d, "max").next, torch::full({3}, 9.0, torch::kDouble)));
+  EXPECT_THROW(energies(m, x, d, "weighted"), cdm::Error);
+  // The combined model Σ w_k f_k with w = (0.75, 0.25): δx' = (0.75, 0.75), energy 1.125.
+  const auto w = torch::tensor({0.75, 0.25}, torch::kDouble);
+  const Dynamics members = [&d](const torch::Tensor&, const torch::Tensor&) { return d.delta_next; };
+  const auto combined = combined_dynamics(members, [w] { return w; });
+  Displacements dc = d;
+  dc.delta_next = combined(x, torch::zeros({3, 1}, torch::kDouble));
+  dc.next_state = torch::zeros({1, 3, 2}, torch::kDouble);
+  ASSERT_EQ(dc.delta_next.size(0), 1);
+  EXPECT_TRUE(torch::allclose(energies(m, x, dc, "weighted").next, torch::full({3}, 1.125, torch::kDouble)));
+}
+
+TEST(Displacement, CombinedTangentIsTheWeightedSumOfTheMembers) {
+  ClosedLoopModel c;
+  const auto weights = [&c] { return torch::tensor({0.1, 0.2, 0.3, 0.25, 0.15}, torch::kDouble); };
+  const auto f = combined_dynamics(c.f, weights);
+  const auto tf = combined_tangent(c.tangents.f, weights);
+  const auto x = torch::randn({6, 4}, torch::kDouble);
+  const auto xi = torch::randn({6, 4}, torch::kDouble) * 0.01;
+  const auto cfg = disp("jvp", "closed");
+  const auto exact = propagate(f, c.pi, x, {}, xi, cfg, false);
+  const auto fwd = propagate(f, c.pi, x, {}, xi, cfg, false, Tangents{tf, c.tangents.controller});
+  EXPECT_EQ(exact.delta_next.size(0), 1);
+  EXPECT_TRUE(torch::allclose(exact.delta_next, fwd.delta_next, 1e-9, 1e-12));
+  const auto per_member = propagate(c.f, c.pi, x, {}, xi, cfg, false);
+  const auto w = weights().view({-1, 1, 1});
+  EXPECT_TRUE(torch::allclose(exact.delta_next[0], (per_member.delta_next * w).sum(0), 1e-9, 1e-12));
 }

@@ -38,9 +38,13 @@ TEST(Device, ParsesCuda_CUDA) {
   EXPECT_EQ(parse_device("cuda:0"), torch::Device(torch::kCUDA, 0));
 }
 
-TEST(Device, ThreadsMustBePositive) {
+TEST(Device, ThreadsMustBePositiveAndAreApplied) {
   EXPECT_THROW(set_threads(0), ConfigError);
+  EXPECT_THROW(set_threads(-3), ConfigError);
+  set_threads(2);
+  EXPECT_EQ(at::get_num_threads(), 2);
   set_threads(1);
+  EXPECT_EQ(at::get_num_threads(), 1);
 }
 
 }  // namespace

@@ -54,6 +54,7 @@ TEST(ContractionMetric, EpsilonIsTheFloorOfTheSpectrumInDoublePrecision) {
 TEST(ContractionMetric, FactorHasTheSoftplusCholeskyForm) {
   seed_torch(2);
   ContractionMetricConfig c;
+  c.max_eigenvalue = 0;  // the unscaled factor
   ContractionMetric metric(5, c);
   const auto x = torch::randn({64, 5}) * 100;
   const auto L = metric->factor(x);
@@ -62,6 +63,24 @@ TEST(ContractionMetric, FactorHasTheSoftplusCholeskyForm) {
   EXPECT_LE(L.tril(-1).abs().max().item<double>(), c.offdiag_scale * (1 + 1e-6));
   const auto M = metric->forward(x);
   EXPECT_TRUE(torch::allclose(M, torch::matmul(L, L.transpose(-1, -2)) + c.epsilon * torch::eye(5), 1e-5, 1e-6));
+}
+
+TEST(ContractionMetric, DefaultMetricIsBoundedAboveAndBelow) {
+  seed_torch(5);
+  const ContractionMetricConfig c;
+  ASSERT_GT(c.max_eigenvalue, c.epsilon);
+  ContractionMetric metric(4, c);
+  {
+    torch::NoGradGuard g;
+    for (auto& p : metric->parameters()) p.add_(2.0);  // an unbounded metric would reach λ ≫ 10
+  }
+  const auto x = torch::randn({512, 4}) * 10;
+  const auto s = metric->spectrum(x);
+  // The bound binds: ‖L‖²_F = trace(M) − nε reaches m̄ − ε (λ_max ≥ ‖L‖²_F/n).
+  const auto trace = metric->forward(x).diagonal(0, -2, -1).sum(-1).to(torch::kDouble);
+  EXPECT_NEAR(trace.max().item<double>(), c.max_eigenvalue + 3 * c.epsilon, 1e-4 * c.max_eigenvalue);
+  EXPECT_LE(s.lambda_max.max().item<double>(), c.max_eigenvalue * (1 + 1e-5));
+  EXPECT_GE(s.lambda_min.min().item<double>(), c.epsilon * (1 - 1e-5));
 }
 
 TEST(ContractionMetric, UpperBoundHolds) {
