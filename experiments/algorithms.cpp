@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "baselines/cpo/cpo.h"
+#include "baselines/learned_ccm/learned_ccm.h"
 #include "baselines/mbpo/mbpo.h"
 #include "baselines/pets/pets.h"
 #include "baselines/ppo/ppo.h"
@@ -20,7 +21,7 @@ AlgorithmEntry entry(std::string name, std::string description) {
           [](const agents::RunConfig& c, torch::Device d) { return std::make_unique<Agent>(c, d); }};
 }
 
-constexpr size_t kBuiltins = 7;  // the first entries of the list below
+constexpr size_t kBuiltins = 8;  // the first entries of the list below
 
 std::vector<AlgorithmEntry>& entries() {
   static std::vector<AlgorithmEntry> list = {
@@ -43,6 +44,9 @@ std::vector<AlgorithmEntry>& entries() {
       entry<baselines::Cpo, baselines::CpoSettings>(
           "cpo", "constrained policy optimisation (Achiam et al. 2017): trust-region steps within a cost budget "
                  "per episode (needs env.cost=true)"),
+      entry<baselines::LearnedCcm, baselines::LearnedCcmSettings>(
+          "learned_ccm", "learned CCM (C3M of Sun et al. 2020 on the learned ensemble): CDM's parts with C3M's dual "
+                         "metric and discrete-time matrix condition as the SAC policy's penalty"),
   };
   return list;
 }

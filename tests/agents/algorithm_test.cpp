@@ -31,7 +31,7 @@ agents::RunConfig short_config(const std::string& algo) {
 TEST(Registry, ListsEveryAlgorithm) {
   const auto names = experiments::algorithm_names();
   // The built-in ones first (a test may have registered more after them).
-  ASSERT_GE(names.size(), 7u);
+  ASSERT_GE(names.size(), 8u);
   EXPECT_EQ(names[0], "cdm");
   EXPECT_EQ(names[1], "sac");
   EXPECT_EQ(names[2], "mbpo");
@@ -39,10 +39,11 @@ TEST(Registry, ListsEveryAlgorithm) {
   EXPECT_EQ(names[4], "td3");
   EXPECT_EQ(names[5], "ppo");
   EXPECT_EQ(names[6], "cpo");
+  EXPECT_EQ(names[7], "learned_ccm");
   for (const auto& e : experiments::algorithms()) EXPECT_FALSE(e.description.empty()) << e.name;
   const auto msg = error_of([] { experiments::make_run_config("nosuch"); });
   EXPECT_THAT(msg, HasSubstr("unknown algorithm 'nosuch'"));
-  EXPECT_THAT(msg, HasSubstr("cdm, sac, mbpo, pets, td3, ppo, cpo"));
+  EXPECT_THAT(msg, HasSubstr("cdm, sac, mbpo, pets, td3, ppo, cpo, learned_ccm"));
 }
 
 TEST(Registry, EveryAlgorithmTrainsAndRoundTripsACheckpoint) {

@@ -70,9 +70,9 @@ TEST(Learning, ShortPendulumRunImprovesOverTheUntrainedPolicy) {
 
 namespace {
 
-void expect_pendulum_solved(const char* seed) {
+void expect_pendulum_solved(const char* seed, const char* algo = "cdm") {
   cdm::testing::TempDir dir;
-  const auto s = train({"--env", "pendulum", "--algo", "cdm", "--steps", "15000", "--seed", seed}, dir.path() / "run");
+  const auto s = train({"--env", "pendulum", "--algo", algo, "--steps", "15000", "--seed", seed}, dir.path() / "run");
   EXPECT_GE(s["final_eval_return"].get<double>(), -200.0) << "seed " << seed;
 }
 
@@ -82,6 +82,12 @@ void expect_pendulum_solved(const char* seed) {
 TEST(SlowLearning, PendulumCdmSeed0) { expect_pendulum_solved("0"); }
 TEST(SlowLearning, PendulumCdmSeed1) { expect_pendulum_solved("1"); }
 TEST(SlowLearning, PendulumCdmSeed2) { expect_pendulum_solved("2"); }
+
+// Learned CCM, beside CDM: `cdm train --env pendulum --algo learned_ccm --steps 15000 --seed S` ends at a
+// mean return ≥ −200.
+TEST(SlowLearning, PendulumLearnedCcmSeed0) { expect_pendulum_solved("0", "learned_ccm"); }
+TEST(SlowLearning, PendulumLearnedCcmSeed1) { expect_pendulum_solved("1", "learned_ccm"); }
+TEST(SlowLearning, PendulumLearnedCcmSeed2) { expect_pendulum_solved("2", "learned_ccm"); }
 
 // `cdm train --env cartpole_continuous --algo cdm --steps 5000` reaches the maximum return, 200.
 TEST(SlowLearning, CartpoleCdmReachesTheMaximum) {

@@ -5,6 +5,7 @@
 
 #include "cdm/agents/cdm_agent.h"
 #include "baselines/cpo/cpo.h"
+#include "baselines/learned_ccm/learned_ccm.h"
 #include "baselines/mbpo/mbpo.h"
 #include "baselines/pets/pets.h"
 #include "baselines/ppo/ppo.h"
@@ -92,6 +93,19 @@ inline agents::RunConfig tiny_config(const std::string& env = "pendulum", const 
     a.cpo.value_epochs = 2;
     a.cpo.value_minibatches = 4;
     a.cpo.cost_limit = 5;
+  } else if (algo == "learned_ccm") {
+    auto& a = c.settings<baselines::LearnedCcmSettings>();
+    off_policy(a.schedule);
+    a.schedule.model_updates = 5;
+    a.schedule.metric_updates = 5;
+    a.schedule.batch_size = 64;
+    a.schedule.rollout_batch = 100;
+    a.schedule.stability_batch = 16;
+    a.sac.hidden_width = 32;
+    a.sac.batch_size = 64;
+    a.model.hidden = 32;
+    a.model.members = 3;
+    a.metric.hidden = 16;
   }
   return c;
 }
