@@ -14,10 +14,11 @@
 //   mean action, from n forward-mode passes (condition.h). α is the config field `ccm.alpha`,
 //   0.95 per step as CDM's contraction rate (not derived from C3M's λ = 0.5 and the env's dt);
 // - loss: C3M's hinge on zᵀ(C + ε·I)z over `ccm.directions` random unit directions per state, plus
-//   the bound hinge on zᵀ(W − w_ub·I)z. C3M's two further conditions constrain W along the
-//   control directions of a known control-affine model ẋ = f(x) + B(x)u (W's derivative along
-//   B's columns, and B⊥ᵀ(…)B⊥ ≺ 0 for the controller-free part); a learned black-box model has no
-//   such B, so they do not apply and are left out;
+//   the bound hinge on zᵀ(W − w_ub·I)z. C3M's two further conditions are written for a known
+//   control-affine model ẋ = f(x) + B(x)u with B⊥ an annihilator of B:
+//   B⊥ᵀ(−∂_f W + ∂f/∂x W + W ∂f/∂xᵀ + 2λW)B⊥ ≺ 0 and B⊥ᵀ(∂_{b_j}W − ∂b_j/∂x W − W ∂b_j/∂xᵀ)B⊥ = 0
+//   for each column b_j of B; a learned black-box model has no such B, so they do not apply and
+//   are left out;
 // - controller: the SAC policy is the controller; C3M trains its u = u* + K(x)(x − x*) jointly with
 //   W, here the policy gets β·(condition hinge) with a fixed β (`ccm.beta`, no adaptation), W and
 //   the model frozen, its gradient reaching π through ∂π/∂x and through x' = f(x, π(x)).
