@@ -61,6 +61,9 @@ struct EnvOptions : config::Section {
   int version = 4;
   bool cost = false;
   double cost_threshold = 0.0;
+  // Per-dimension standard deviation of Gaussian noise added to every observation the agent sees
+  // (the ObservationNoise wrapper); empty = none. Not a config key: `cdm eval --obs-noise` sets it.
+  std::vector<double> observation_noise;
   void visit(config::Visitor& v) override;
   void validate() const override;
 };

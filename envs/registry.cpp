@@ -66,6 +66,9 @@ std::unique_ptr<Env> make_env(const std::string& name, const EnvOptions& options
       env = std::make_unique<CostSignal>(std::move(env), options.cost_threshold > 0 ? options.cost_threshold
                                                                                       : c.threshold);
     }
+    if (!options.observation_noise.empty()) {
+      env = std::make_unique<ObservationNoise>(std::move(env), options.observation_noise);
+    }
     const int limit = options.max_episode_steps > 0 ? options.max_episode_steps : env->spec().max_episode_steps;
     if (limit > 0) env = std::make_unique<TimeLimit>(std::move(env), limit);
     return env;

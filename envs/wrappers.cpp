@@ -1,5 +1,7 @@
 #include "envs/wrappers.h"
 
+#include <cmath>
+
 #include <fmt/format.h>
 #include <torch/torch.h>
 
@@ -64,6 +66,44 @@ StepInfo CostSignal::step_into(const double* action, double* obs) {
   StepInfo info = inner_->step_into(action, obs);
   info.cost = inner_->constraint_value() > threshold_ ? 1.0 : 0.0;
   return info;
+}
+
+ObservationNoise::ObservationNoise(std::unique_ptr<Env> inner, std::vector<double> std)
+    : EnvWrapper(std::move(inner)), std_(std::move(std)), rng_(0) {
+  if (std_.size() != static_cast<size_t>(spec().obs_dim)) {
+    throw ConfigError(fmt::format("observation noise: {} standard deviations for {} observation dimensions",
+                                  std_.size(), spec().obs_dim));
+  }
+  for (double s : std_) {
+    if (!(s >= 0.0) || !std::isfinite(s)) {
+      throw ConfigError(fmt::format("observation noise: standard deviation {} must be finite and >= 0", s));
+    }
+  }
+}
+
+void ObservationNoise::seed(uint64_t s) {
+  inner_->seed(s);
+  rng_ = Rng(derive_seed(s, 0x0b5e));
+}
+
+void ObservationNoise::perturb(double* obs) const {
+  for (size_t i = 0; i < std_.size(); ++i) obs[i] += std_[i] * rng_.normal();
+}
+
+void ObservationNoise::reset_into(double* obs) {
+  inner_->reset_into(obs);
+  perturb(obs);
+}
+
+StepInfo ObservationNoise::step_into(const double* action, double* obs) {
+  const StepInfo info = inner_->step_into(action, obs);
+  perturb(obs);
+  return info;
+}
+
+void ObservationNoise::observe(double* obs) const {
+  inner_->observe(obs);
+  perturb(obs);
 }
 
 }  // namespace cdm::envs

@@ -1,8 +1,9 @@
 #pragma once
-// Environment wrappers: time limit, action rescaling and the constraint's cost signal.
+// Environment wrappers: time limit, action rescaling, the constraint's cost signal and observation noise.
 
 #include <memory>
 
+#include "cdm/core/random.h"
 #include "envs/env.h"
 
 namespace cdm::envs {
@@ -56,6 +57,25 @@ class CostSignal : public EnvWrapper {
 
  private:
   double threshold_;
+};
+
+// Adds N(0, std_i²) to dimension i of every observation (reset, step, observe), drawn from a
+// stream of its own seeded through seed(); the physical state, rewards and terminations are the
+// inner environment's.
+class ObservationNoise : public EnvWrapper {
+ public:
+  ObservationNoise(std::unique_ptr<Env> inner, std::vector<double> std);
+  void seed(uint64_t s) override;
+  void reset_into(double* obs) override;
+  StepInfo step_into(const double* action, double* obs) override;
+  void observe(double* obs) const override;
+  using Env::reset;
+  using Env::step;
+
+ private:
+  void perturb(double* obs) const;
+  std::vector<double> std_;
+  mutable Rng rng_;
 };
 
 }  // namespace cdm::envs

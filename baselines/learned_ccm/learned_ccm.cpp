@@ -232,6 +232,28 @@ agents::EvalResult LearnedCcm::evaluate(int episodes, uint64_t seed) {
   return runner_.evaluate(agents::acting(*sac_, true), episodes, seed);
 }
 
+agents::ClosedLoopView LearnedCcm::closed_loop_view() {
+  agents::ClosedLoopView v;
+  auto& policy = sac_->policy();
+  v.policy = [&policy](const torch::Tensor& x) { return policy->mean_action(x); };
+  v.policy_tangent = [&policy](const torch::Tensor& x, const torch::Tensor& dx) {
+    return policy->mean_action_tangent(x, dx);
+  };
+  const auto weights = [this] { return model_->weights(); };
+  v.model = contraction::combined_dynamics(
+      [this](const torch::Tensor& x, const torch::Tensor& u) { return model_->predict_members(x, u); }, weights);
+  v.model_tangent = contraction::combined_tangent(
+      [this](const torch::Tensor& x, const torch::Tensor& u, const torch::Tensor& dx, const torch::Tensor& du) {
+        return model_->predict_members_tangent(x, u, dx, du);
+      },
+      weights);
+  // C ≺ 0 under W is contraction under M = W⁻¹ (A_clᵀ M(x') A_cl ⪯ α² M(x)).
+  v.metric = [this](const torch::Tensor& x) { return torch::linalg_inv(metric_->forward(x).to(torch::kDouble)); };
+  v.alpha = settings_.ccm.alpha;
+  v.states = runner_.replay().stored().obs;
+  return v;
+}
+
 std::string LearnedCcm::fingerprint() const {
   const auto& spec = runner_.spec();
   const auto& c = settings_;

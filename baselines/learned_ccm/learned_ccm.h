@@ -79,6 +79,8 @@ class LearnedCcm : public agents::Algorithm {
   std::string fingerprint() const override;
   void save(torch::serialize::OutputArchive& archive) const override;
   void load(torch::serialize::InputArchive& archive) override;
+  // The policy's mean action, the combined model and the metric M = W⁻¹ the condition certifies.
+  agents::ClosedLoopView closed_loop_view() override;
 
   // The policy's term β·E[relu(zᵀ(C + εI)z)] at states obs [B, n]: differentiable in the policy's
   // parameters only (W and the model are frozen while it is built).

@@ -14,6 +14,12 @@ double IterationStats::value(const std::string& name) const {
   throw Error(fmt::format("iteration statistics have no column '{}'", name));
 }
 
+ClosedLoopView Algorithm::closed_loop_view() {
+  throw Error(fmt::format("{} offers no closed loop to examine (a deterministic policy over a replay buffer): "
+                          "certificates and noise studies cover cdm, sac and learned_ccm",
+                          name()));
+}
+
 void save_checkpoint(const Algorithm& algorithm, const std::string& path) {
   torch::serialize::OutputArchive ar, inner;
   ar.write("fingerprint", c10::IValue(algorithm.fingerprint()));

@@ -10,12 +10,14 @@
 // stat_columns().
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <torch/torch.h>
 
+#include "cdm/contraction/displacement.h"
 #include "cdm/core/error.h"
 #include "envs/env.h"
 
@@ -28,6 +30,18 @@ struct EvalResult {
   std::vector<double> returns;
   double cost = 0.0;           // mean cost per episode (0 without env.cost)
   std::vector<double> costs;   // cost of each episode
+};
+
+// The closed loop of a trained algorithm as `cdm certify` examines it (contraction/certificate.h):
+// the deterministic policy and, where the algorithm has them, its learned model and metric.
+struct ClosedLoopView {
+  contraction::Controller policy;                 // obs [B, n] → deterministic actions [B, m], native units
+  contraction::ControllerTangent policy_tangent;  // forward mode (may be empty)
+  contraction::Dynamics model;                    // combined model's next states [1, B, n]; empty: no model
+  contraction::DynamicsTangent model_tangent;     // forward mode (may be empty)
+  std::function<torch::Tensor(const torch::Tensor&)> metric;  // M(x) [B, n, n]; empty: Euclidean, M = I
+  double alpha = 0.95;                            // the contraction rate it was trained for (CDM's default)
+  torch::Tensor states;                           // the observations it trained on (replay buffer), [N, n]
 };
 
 // What one iteration measured.
@@ -66,6 +80,9 @@ class Algorithm {
   virtual EvalResult evaluate(int episodes, uint64_t seed) = 0;
   // Called after each evaluation of the training loop (CDM adapts β_stab to the return).
   virtual void after_evaluation(const EvalResult& result) {}
+  // The closed loop for certificates and noise studies; algorithms without a deterministic policy
+  // over a replay buffer throw cdm::Error saying so.
+  virtual ClosedLoopView closed_loop_view();
 
   virtual int64_t env_steps() const = 0;
   virtual int64_t iteration() const = 0;

@@ -87,6 +87,27 @@ void CdmAgent::after_evaluation(const EvalResult& result) {
   if (stability_enabled()) stability_.update(result.mean);
 }
 
+ClosedLoopView CdmAgent::closed_loop_view() {
+  ClosedLoopView v;
+  auto& policy = sac_->policy();
+  v.policy = [&policy](const torch::Tensor& x) { return policy->mean_action(x); };
+  v.policy_tangent = [&policy](const torch::Tensor& x, const torch::Tensor& dx) {
+    return policy->mean_action_tangent(x, dx);
+  };
+  const auto weights = [this] { return model_->weights(); };
+  v.model = contraction::combined_dynamics(
+      [this](const torch::Tensor& x, const torch::Tensor& u) { return model_->predict_members(x, u); }, weights);
+  v.model_tangent = contraction::combined_tangent(
+      [this](const torch::Tensor& x, const torch::Tensor& u, const torch::Tensor& dx, const torch::Tensor& du) {
+        return model_->predict_members_tangent(x, u, dx, du);
+      },
+      weights);
+  v.metric = [this](const torch::Tensor& x) { return metric_->forward(x); };
+  v.alpha = settings_.contraction.alpha;
+  v.states = runner_.replay().stored().obs;
+  return v;
+}
+
 bool CdmAgent::stability_enabled() const { return stability_.value() > 0.0 && model_trainings_ > 0; }
 
 CdmAgent::ClosedLoop CdmAgent::closed_loop(models::GaussianPolicy& policy) {

@@ -77,6 +77,8 @@ class CdmAgent : public Algorithm {
   // Adapts β_stab to the evaluation return once the stability term is active (after the warm-up
   // and the first model fit); the loop's evaluations start from one fixed set of states.
   void after_evaluation(const EvalResult& result) override;
+  // The policy's mean action, the combined model Σ softmax(w)_k f_k and the learned metric.
+  ClosedLoopView closed_loop_view() override;
   int64_t env_steps() const override { return runner_.env_steps(); }
   int64_t iteration() const override { return runner_.iteration(); }
   std::string fingerprint() const override;

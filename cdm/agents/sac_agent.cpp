@@ -63,6 +63,17 @@ EvalResult SacAgent::evaluate(int episodes, uint64_t seed) {
   return runner_.evaluate(acting(*sac_, true), episodes, seed);
 }
 
+ClosedLoopView SacAgent::closed_loop_view() {
+  ClosedLoopView v;
+  auto& policy = sac_->policy();
+  v.policy = [&policy](const torch::Tensor& x) { return policy->mean_action(x); };
+  v.policy_tangent = [&policy](const torch::Tensor& x, const torch::Tensor& dx) {
+    return policy->mean_action_tangent(x, dx);
+  };
+  v.states = runner_.replay().stored().obs;
+  return v;
+}
+
 std::string SacAgent::fingerprint() const {
   const auto& spec = runner_.spec();
   return fmt::format("algo=sac env={} obs={} act={} sac={}x{}", spec.name, spec.obs_dim, spec.act_dim,

@@ -30,6 +30,8 @@ class SacAgent : public Algorithm {
   std::vector<std::string> stat_columns() const override;
   IterationStats iterate() override;
   EvalResult evaluate(int episodes, uint64_t seed) override;
+  // The policy's mean action; no model, the Euclidean metric.
+  ClosedLoopView closed_loop_view() override;
   int64_t env_steps() const override { return runner_.env_steps(); }
   int64_t iteration() const override { return runner_.iteration(); }
   std::string fingerprint() const override;

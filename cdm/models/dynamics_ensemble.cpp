@@ -22,6 +22,9 @@ void DynamicsEnsembleConfig::visit(config::Visitor& v) {
   v.field("learn_weights", learn_weights, "learn the members' combination weights softmax(w); false = uniform");
   v.field("sampling", sampling, "next state in model rollouts: a random member per row, or the weighted mean",
           {"random_member", "weighted_mean"});
+  v.field("noise", noise,
+          "model-error study: N(0, (noise * state std)^2) added to every simulated next state (0 = none)",
+          config::closed(0, 100));
 }
 
 DynamicsEnsembleImpl::DynamicsEnsembleImpl(int64_t obs_dim, int64_t act_dim, const DynamicsEnsembleConfig& c)
@@ -145,9 +148,14 @@ torch::Tensor DynamicsEnsembleImpl::weights() const {
   return torch::softmax(logits_, 0);
 }
 
+torch::Tensor DynamicsEnsembleImpl::with_noise(const torch::Tensor& next) const {
+  if (config_.noise <= 0.0) return next;
+  return next + torch::randn_like(next) * (in_std.slice(0, 0, obs_dim_) * config_.noise);
+}
+
 torch::Tensor DynamicsEnsembleImpl::predict_mean(const torch::Tensor& obs, const torch::Tensor& act) {
   const auto members = predict_members(obs, act);
-  return (members * weights().view({-1, 1, 1})).sum(0);
+  return with_noise((members * weights().view({-1, 1, 1})).sum(0));
 }
 
 torch::Tensor DynamicsEnsembleImpl::sample_next(const torch::Tensor& obs, const torch::Tensor& act) {
@@ -156,7 +164,7 @@ torch::Tensor DynamicsEnsembleImpl::sample_next(const torch::Tensor& obs, const 
   const int64_t B = members.size(1);
   const auto pick = torch::randint(config_.members, {B}, torch::TensorOptions().dtype(torch::kLong).device(obs.device()));
   const auto rows = torch::arange(B, pick.options());
-  return members.index({pick, rows});
+  return with_noise(members.index({pick, rows}));
 }
 
 torch::Tensor DynamicsEnsembleImpl::variance(const torch::Tensor& obs, const torch::Tensor& act) {

@@ -27,6 +27,7 @@ struct DynamicsEnsembleConfig : config::Section {
   double dropout = 0.1;
   bool learn_weights = true;
   std::string sampling = "random_member";
+  double noise = 0.0;
   void visit(config::Visitor& v) override;
 };
 
@@ -44,6 +45,11 @@ class DynamicsEnsembleImpl : public torch::nn::Module {
   std::pair<torch::Tensor, torch::Tensor> predict_members_tangent(const torch::Tensor& obs, const torch::Tensor& act,
                                                                   const torch::Tensor& d_obs,
                                                                   const torch::Tensor& d_act);
+  // With config noise σ > 0, predict_mean and sample_next (the model as a simulator: rollouts,
+  // planning) return f(x, u) + η, η ~ N(0, diag(σ·std_x)²) with std_x the per-dimension standard
+  // deviation of the states the normalisers were fitted to (the replay buffer), drawn from
+  // LibTorch's generator (paper Section 7.6). predict_members and the tangents stay noise-free:
+  // the contraction terms linearise the model, and additive noise has no Jacobian.
   // Weighted mean of the members' next states, [B, n].
   torch::Tensor predict_mean(const torch::Tensor& obs, const torch::Tensor& act);
   // Next states for model rollouts, [B, n]: a uniformly random member per row (drawn from LibTorch's
@@ -74,6 +80,8 @@ class DynamicsEnsembleImpl : public torch::nn::Module {
   torch::Tensor in_mean, in_std, out_mean, out_std;
 
  private:
+  // next + the configured model noise.
+  torch::Tensor with_noise(const torch::Tensor& next) const;
   void update_running_stats(size_t layer, const torch::Tensor& mean, const torch::Tensor& var, int64_t rows);
   torch::Tensor batch_norm(size_t layer, const torch::Tensor& h);
   // Evaluation-mode batch norm of a layer as the affine map h·scale + shift: {scale, shift}.

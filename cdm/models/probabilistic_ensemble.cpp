@@ -26,6 +26,9 @@ void ProbabilisticEnsembleConfig::visit(config::Visitor& v) {
           {"ts1", "ts_inf", "expectation"});
   v.field("logvar_bound_penalty", logvar_bound_penalty,
           "weight of Σ max_logvar − Σ min_logvar in the loss", config::closed(0, 10));
+  v.field("noise", noise,
+          "model-error study: N(0, (noise * state std)^2) added to every simulated next state (0 = none)",
+          config::closed(0, 100));
   v.field("learn_logvar_bounds", learn_logvar_bounds,
           "learn the soft log-variance bounds (false: fixed at max 0.5, min −10)");
 }
@@ -195,6 +198,12 @@ ModelStep Propagator::step(const torch::Tensor& obs, const torch::Tensor& act) {
   }
   ModelStep out;
   out.next_obs = obs + y.narrow(-1, 0, n);
+  const double noise = model_->config().noise;
+  if (noise > 0.0) {
+    // Model-error study (paper Section 7.6): N(0, (noise·std_x)²) per state dimension, std_x of the
+    // states the input normaliser was fitted to.
+    out.next_obs = out.next_obs + torch::randn_like(out.next_obs) * (model_->in_std.slice(0, 0, n) * noise);
+  }
   if (model_->learns_reward()) out.reward = y.select(-1, n);
   return out;
 }

@@ -41,6 +41,7 @@ struct ProbabilisticEnsembleConfig : config::Section {
   std::string propagation = "ts1";
   double logvar_bound_penalty = 0.01;
   bool learn_logvar_bounds = true;
+  double noise = 0.0;
   void visit(config::Visitor& v) override;
 };
 

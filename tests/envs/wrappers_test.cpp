@@ -55,3 +55,51 @@ TEST(Registry, KnowsTheClassicTasksAndRejectsOthers) {
 
 }  // namespace
 }  // namespace cdm::envs
+
+namespace cdm::envs {
+namespace {
+
+TEST(ObservationNoise, AddsNoiseOfTheGivenStdAndLeavesTheStateAlone) {
+  EnvOptions o;
+  o.name = "pendulum";
+  auto clean = make_env(o);
+  o.observation_noise = {0.1, 0.0, 2.0};
+  auto noisy = make_env(o);
+  clean->reset(5);
+  noisy->reset(5);
+  EXPECT_EQ(clean->state(), noisy->state());  // the start state is the inner env's
+  std::vector<double> a(3), b(3);
+  clean->observe(a.data());
+  double sum[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    noisy->observe(b.data());
+    for (int j = 0; j < 3; ++j) {
+      sum[j] += b[j] - a[j];
+      sq[j] += (b[j] - a[j]) * (b[j] - a[j]);
+    }
+  }
+  const double want[3] = {0.1, 0.0, 2.0};
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(sum[j] / n, 0.0, 5 * want[j] / std::sqrt(n) + 1e-12) << j;
+    EXPECT_NEAR(std::sqrt(sq[j] / n), want[j], 0.03 * want[j] + 1e-12) << j;
+  }
+  // Steps move the true state identically; only the observations differ.
+  const auto sc = clean->step({1.0}), sn = noisy->step({1.0});
+  EXPECT_EQ(sc.reward, sn.reward);
+  EXPECT_EQ(clean->state(), noisy->state());
+  EXPECT_NE(sc.obs, sn.obs);
+  // Seeded: the same seed repeats the noise.
+  auto again = make_env(o);
+  again->reset(5);
+  auto first = make_env(o);
+  first->reset(5);
+  EXPECT_EQ(again->step({0.5}).obs, first->step({0.5}).obs);
+  o.observation_noise = {0.1};
+  EXPECT_THROW(make_env(o), ConfigError);
+  o.observation_noise = {0.1, -1.0, 0.0};
+  EXPECT_THROW(make_env(o), ConfigError);
+}
+
+}  // namespace
+}  // namespace cdm::envs

@@ -96,6 +96,19 @@ TEST(SlowLearning, CartpoleCdmReachesTheMaximum) {
   EXPECT_GE(s["best_eval_return"].get<double>(), 200.0 - 1e-9);
 }
 
+// At least 4 of seeds 0-4 of `cdm train --env cartpole_continuous --algo cdm --steps 5000 --seed S`
+// reach the maximum (README: 2 of 5 with this machine's Haswell kernels, 3 of 5 with AVX-512).
+TEST(SlowLearning, CartpoleCdmFourOfSeeds0To4ReachTheMaximum) {
+  int reached = 0;
+  for (const char* seed : {"0", "1", "2", "3", "4"}) {
+    cdm::testing::TempDir dir;
+    const auto s = train({"--env", "cartpole_continuous", "--algo", "cdm", "--steps", "5000", "--seed", seed},
+                         dir.path() / "run");
+    if (s["best_eval_return"].get<double>() >= 200.0 - 1e-9) ++reached;
+  }
+  EXPECT_GE(reached, 4);
+}
+
 namespace {
 
 // `cdm train --env ENV --algo ALGO --steps N --seed S` (default preset): the summary's `key`.

@@ -178,3 +178,26 @@ TEST(DynamicsEnsemble, SameSeedBitwiseSameTraining) {
   };
   EXPECT_TRUE(torch::equal(run(), run()));
 }
+
+TEST(DynamicsEnsemble, ModelNoiseIsScaledByTheStatesStdAndSparesTheLinearisation) {
+  seed_torch(7);
+  DynamicsEnsembleConfig c;
+  c.noise = 0.5;
+  DynamicsEnsemble model(2, 1, c);
+  // States with std (1, 10) per dimension.
+  const auto obs = torch::randn({4000, 2}) * torch::tensor({1.0f, 10.0f});
+  const auto act = torch::randn({4000, 1});
+  model->fit_normalizers(obs, act, obs + 0.1 * torch::randn({4000, 2}));
+  model->eval();
+  const auto x = obs.slice(0, 0, 1).expand({20000, 2}).contiguous();
+  const auto u = act.slice(0, 0, 1).expand({20000, 1}).contiguous();
+  const auto clean = (model->predict_members(x, u) * model->weights().view({-1, 1, 1})).sum(0);
+  const auto noise = model->predict_mean(x, u) - clean;
+  const auto std = noise.std(0);
+  EXPECT_NEAR(std[0].item<double>(), 0.5 * model->in_std[0].item<double>(), 0.03 * 0.5);
+  EXPECT_NEAR(std[1].item<double>(), 0.5 * model->in_std[1].item<double>(), 0.03 * 5.0);
+  EXPECT_NEAR(model->in_std[1].item<double>() / model->in_std[0].item<double>(), 10.0, 1.0);
+  // Random-member sampling is perturbed too; the members' predictions are not.
+  EXPECT_GT((model->sample_next(x, u) - model->predict_members(x, u)[0]).abs().max().item<double>(), 1.0);
+  EXPECT_TRUE(torch::equal(model->predict_members(x, u), model->predict_members(x, u)));
+}
