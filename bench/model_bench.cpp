@@ -65,6 +65,10 @@ struct ContractionSetup {
     tangents.controller = [this](const torch::Tensor& a, const torch::Tensor& da) {
       return policy->mean_action_tangent(a, da);
     };
+    // The default reduction (weighted) is the energy of the combined model, as the CDM agent builds it.
+    const auto weights = [this] { return model->weights(); };
+    f = contraction::combined_dynamics(f, weights);
+    tangents.f = contraction::combined_tangent(tangents.f, weights);
     x = torch::randn({kBatch, n});
     u = torch::rand({kBatch, m}) * 2 - 1;
   }
