@@ -40,13 +40,15 @@ struct Lockstep {
     alive.push_back(1);
     terminated.push_back(0);
   }
-  torch::Tensor obs_tensor() const {
+  // The observations [B, n] in double precision, and as the networks take them.
+  torch::Tensor obs_double() const {
     auto t = torch::empty({static_cast<int64_t>(envs.size()), obs_dim}, torch::kDouble);
     auto a = t.accessor<double, 2>();
     for (size_t i = 0; i < envs.size(); ++i)
       for (int j = 0; j < obs_dim; ++j) a[static_cast<int64_t>(i)][j] = obs[i][static_cast<size_t>(j)];
-    return t.to(torch::kFloat);
+    return t;
   }
+  torch::Tensor obs_tensor() const { return obs_double().to(torch::kFloat); }
   // One step of every live environment with the policy's actions; returns the actions [B, m].
   torch::Tensor step(const contraction::Controller& policy) {
     torch::Tensor act;
@@ -196,7 +198,8 @@ Certificate certify(agents::Algorithm& algorithm, const agents::RunConfig& confi
     const auto xa = a.obs_tensor(), xb = b.obs_tensor();
     const auto delta = (xb - xa).to(torch::kDouble);
     const auto M = contraction::metric_at(view.metric, xa);
-    const auto e = (torch::matmul(M, delta.unsqueeze(-1)).squeeze(-1) * delta).sum(-1);
+    const auto e = (torch::matmul(M, delta.unsqueeze(-1)).squeeze(-1) * delta).sum(-1).contiguous();
+    const auto energy = e.accessor<double, 1>();
     double sum = 0.0;
     int64_t count = 0;
     for (int i = 0; i < o.pairs; ++i) {
@@ -204,18 +207,17 @@ Certificate certify(agents::Algorithm& algorithm, const agents::RunConfig& confi
       if (t > 0 && !(a.alive[k] && b.alive[k])) continue;
       const double d = norm(a.obs[k], b.obs[k]);
       if (t == 0) {
-        e0[k] = e[i].item<double>();
+        e0[k] = energy[i];
         d0[k] = d;
       }
       if (d0[k] <= 0 || e0[k] <= 0) continue;
       ratios[static_cast<size_t>(t)].push_back(d / d0[k]);
-      sum += e[i].item<double>() / e0[k];
+      sum += energy[i] / e0[k];
       ++count;
     }
     c.true_decay.count[static_cast<size_t>(t)] = count;
     if (count > 0) c.true_decay.mean_ratio[static_cast<size_t>(t)] = sum / static_cast<double>(count);
     if (t == o.horizon) break;
-    std::vector<std::vector<double>> before = a.obs;
     std::vector<char> live = a.alive;
     const auto act = a.step(view.policy);
     b.step(view.policy);
@@ -223,15 +225,10 @@ Certificate certify(agents::Algorithm& algorithm, const agents::RunConfig& confi
       // Held-out real transitions: the model's one-step error on them.
       torch::NoGradGuard no_grad;
       const auto pred = view.model(xa, act.to(torch::kFloat))[0].to(torch::kDouble);
+      const auto err = (pred - a.obs_double()).square().sum(-1).sqrt().contiguous();
+      const auto error = err.accessor<double, 1>();
       for (int i = 0; i < o.pairs; ++i) {
-        const auto k = static_cast<size_t>(i);
-        if (!live[k]) continue;
-        double s = 0.0;
-        for (int j = 0; j < a.obs_dim; ++j) {
-          const double diff = pred[i][j].item<double>() - a.obs[k][static_cast<size_t>(j)];
-          s += diff * diff;
-        }
-        model_errors.push_back(std::sqrt(s));
+        if (live[static_cast<size_t>(i)]) model_errors.push_back(error[i]);
       }
     }
     true_obs.push_back(a.obs_tensor());

@@ -3,9 +3,10 @@
 // code sundw2014/C3M) adapted to a learned dynamics model, as the penalty on an SAC policy
 // (BASELINES.md, "Learned CCM"). `--algo learned_ccm`.
 //
-// The parts and schedule are CDM's (cdm/agents/cdm_agent.h): the off-policy runner, the SAC
-// learner on model rollouts mixed with real data, the dynamics ensemble and its trainer, the same
-// `schedule` section (CdmSchedule). Only the contraction condition and the metric differ:
+// The parts and schedule are CDM's, the model-based SAC core (cdm/agents/model_based_sac.h): the
+// off-policy runner, the SAC learner on model rollouts mixed with real data, the dynamics ensemble
+// and its trainer, the same `schedule` section (CdmSchedule). Only the contraction condition and
+// the metric differ:
 // - metric: C3M's dual metric W(x) = A(x)ᵀA(x) + w_lb·I from a 1 × 128 tanh network
 //   (dual_metric.h), pushed below w_ub·I by C3M's bound hinge;
 // - condition: the discrete-time form of C3M's matrix inequality, A_cl W(x) A_clᵀ − α² W(x') ≺ 0,
@@ -38,13 +39,11 @@
 #include "baselines/learned_ccm/condition.h"
 #include "baselines/learned_ccm/dual_metric.h"
 #include "cdm/agents/algorithm.h"
-#include "cdm/agents/cdm_agent.h"
+#include "cdm/agents/model_based_sac.h"
 #include "cdm/agents/off_policy_runner.h"
 #include "cdm/agents/run_config.h"
 #include "cdm/agents/sac.h"
 #include "cdm/models/dynamics_ensemble.h"
-#include "cdm/models/ensemble_trainer.h"
-#include "cdm/models/model_rollouts.h"
 #include "cdm/nn/adam.h"
 
 namespace cdm::baselines {
@@ -70,12 +69,12 @@ class LearnedCcm : public agents::Algorithm {
   LearnedCcm(const agents::RunConfig& config, torch::Device device);
 
   std::string name() const override { return "learned_ccm"; }
-  const envs::EnvSpec& env_spec() const override { return runner_.spec(); }
+  const envs::EnvSpec& env_spec() const override { return core_.runner().spec(); }
   std::vector<std::string> stat_columns() const override;
   agents::IterationStats iterate() override;
   agents::EvalResult evaluate(int episodes, uint64_t seed) override;
-  int64_t env_steps() const override { return runner_.env_steps(); }
-  int64_t iteration() const override { return runner_.iteration(); }
+  int64_t env_steps() const override { return core_.runner().env_steps(); }
+  int64_t iteration() const override { return core_.runner().iteration(); }
   std::string fingerprint() const override;
   void save(torch::serialize::OutputArchive& archive) const override;
   void load(torch::serialize::InputArchive& archive) override;
@@ -89,13 +88,13 @@ class LearnedCcm : public agents::Algorithm {
   ClosedLoopLinearization linearize(models::GaussianPolicy& policy, const torch::Tensor& x);
 
   const LearnedCcmSettings& settings() const { return settings_; }
-  agents::SacLearner& learner() { return *sac_; }
-  models::DynamicsEnsemble& model() { return model_; }
+  agents::SacLearner& learner() { return core_.sac(); }
+  models::DynamicsEnsemble& model() { return core_.model(); }
   DualMetric& metric() { return metric_; }
   nn::Adam& metric_optimizer() { return metric_opt_; }
-  const data::ReplayBuffer& replay() const { return runner_.replay(); }
-  agents::OffPolicyRunner& runner() { return runner_; }
-  int64_t model_trainings() const { return model_trainings_; }
+  const data::ReplayBuffer& replay() const { return core_.runner().replay(); }
+  agents::OffPolicyRunner& runner() { return core_.runner(); }
+  int64_t model_trainings() const { return core_.model_trainings(); }
   int64_t metric_updates() const { return metric_updates_; }
 
  private:
@@ -103,25 +102,17 @@ class LearnedCcm : public agents::Algorithm {
   struct Stats {
     double dynamics_loss, metric_loss, condition_loss, bound_loss, violation_fraction;
     double metric_lambda_min, metric_lambda_max;
-    double policy_loss = 0.0, q_loss = 0.0, ccm_loss = 0.0;
-    int sac_updates = 0, ccm_updates = 0;
+    agents::ModelBasedSac::SacTotals sac;  // extra loss: the policy's CCM term
   };
-  bool term_enabled() const { return settings_.ccm.beta > 0.0 && model_trainings_ > 0; }
+  bool term_enabled() const { return settings_.ccm.beta > 0.0 && core_.model_trained(); }
   void sac_update(Stats& stats);
-  void train_model(Stats& stats);
   void train_metric(Stats& stats);
-  void refresh_rollouts();
 
   LearnedCcmSettings settings_;
   torch::Device device_;
-  agents::OffPolicyRunner runner_;
-  std::unique_ptr<agents::SacLearner> sac_;
-  models::DynamicsEnsemble model_{nullptr};
-  std::unique_ptr<models::EnsembleTrainer> model_trainer_;
+  agents::ModelBasedSac core_;
   DualMetric metric_{nullptr};
   nn::Adam metric_opt_;
-  models::ModelRollouts rollouts_;
-  int64_t model_trainings_ = 0;
   int64_t metric_updates_ = 0;
 };
 

@@ -1,7 +1,7 @@
 #pragma once
-// The CDM agent (paper Algorithm 1), assembled from the parts MBPO is made of — the off-policy
-// runner, the SAC learner, a dynamics ensemble and short model rollouts — plus the contraction
-// metric learner and the policy's contraction term. `--algo cdm`.
+// The CDM agent (paper Algorithm 1): the model-based SAC core (model_based_sac.h: the off-policy
+// runner, the SAC learner, a dynamics ensemble and short model rollouts, the parts MBPO is made
+// of) plus the contraction metric learner and the policy's contraction term. `--algo cdm`.
 //
 // One iteration: collect experience with the stochastic policy (uniform random actions during the
 // warm-up), with SAC updates after each step on a mix of real and model-rollout transitions (plus
@@ -17,6 +17,7 @@
 #include <torch/torch.h>
 
 #include "cdm/agents/algorithm.h"
+#include "cdm/agents/model_based_sac.h"
 #include "cdm/agents/off_policy_runner.h"
 #include "cdm/agents/run_config.h"
 #include "cdm/agents/sac.h"
@@ -26,28 +27,8 @@
 #include "cdm/contraction/stability.h"
 #include "cdm/models/contraction_metric.h"
 #include "cdm/models/dynamics_ensemble.h"
-#include "cdm/models/ensemble_trainer.h"
-#include "cdm/models/model_rollouts.h"
 
 namespace cdm::agents {
-
-// CDM's schedule (section `schedule`): the off-policy schedule plus the model, metric and rollout
-// work of each iteration. The `paper` preset (Appendix C.2) uses 10 episodes per iteration with
-// 50/25/50 updates; the `efficient` preset trains the model every few hundred steps and runs SAC
-// updates after every env step on model rollouts, as MBPO schedules it. Fields are documented in
-// visit().
-struct CdmSchedule : OffPolicySchedule {
-  int model_updates = 200;
-  int metric_updates = 50;
-  int batch_size = 256;
-  int rollout_batch = 2000;
-  int rollout_horizon = 5;
-  int model_retain_iterations = 5;
-  double real_ratio = 0.1;
-  int stability_batch = 64;
-  int stability_every = 1;
-  void visit(config::Visitor& v) override;
-};
 
 struct CdmSettings : AlgorithmSettingsOf<CdmSettings> {
   CdmSchedule schedule;
@@ -70,7 +51,7 @@ class CdmAgent : public Algorithm {
   CdmAgent(const RunConfig& config, torch::Device device);
 
   std::string name() const override { return "cdm"; }
-  const envs::EnvSpec& env_spec() const override { return runner_.spec(); }
+  const envs::EnvSpec& env_spec() const override { return core_.runner().spec(); }
   std::vector<std::string> stat_columns() const override;
   IterationStats iterate() override;
   EvalResult evaluate(int episodes, uint64_t seed) override;
@@ -79,28 +60,27 @@ class CdmAgent : public Algorithm {
   void after_evaluation(const EvalResult& result) override;
   // The policy's mean action, the combined model Σ softmax(w)_k f_k and the learned metric.
   ClosedLoopView closed_loop_view() override;
-  int64_t env_steps() const override { return runner_.env_steps(); }
-  int64_t iteration() const override { return runner_.iteration(); }
+  int64_t env_steps() const override { return core_.runner().env_steps(); }
+  int64_t iteration() const override { return core_.runner().iteration(); }
   std::string fingerprint() const override;
   void save(torch::serialize::OutputArchive& archive) const override;
   void load(torch::serialize::InputArchive& archive) override;
 
   double beta_stab() const { return stability_.value(); }
   const CdmSettings& settings() const { return settings_; }
-  SacLearner& learner() { return *sac_; }
-  models::DynamicsEnsemble& model() { return model_; }
+  SacLearner& learner() { return core_.sac(); }
+  models::DynamicsEnsemble& model() { return core_.model(); }
   models::ContractionMetric& metric() { return metric_; }
-  const data::ReplayBuffer& replay() const { return runner_.replay(); }
-  OffPolicyRunner& runner() { return runner_; }
+  const data::ReplayBuffer& replay() const { return core_.runner().replay(); }
+  OffPolicyRunner& runner() { return core_.runner(); }
 
  private:
   // What one iteration measured (NaN where a quantity was not computed).
   struct Stats {
     double dynamics_loss, metric_loss, contraction_rate, energy_ratio, metric_condition;
     double metric_lambda_min, metric_lambda_max;
-    double policy_loss = 0.0, q_loss = 0.0, stability_loss = 0.0;
     double beta_stab = 0.0;  // the weight the stability term was applied with (0: it did not join)
-    int sac_updates = 0, stability_updates = 0;
+    ModelBasedSac::SacTotals sac;  // extra loss: the stability term
   };
   // The learned model closed by a policy's mean action, as the contraction terms see it.
   struct ClosedLoop {
@@ -111,21 +91,14 @@ class CdmAgent : public Algorithm {
   ClosedLoop closed_loop(models::GaussianPolicy& policy);
   bool stability_enabled() const;
   void sac_update(Stats& stats);
-  void train_model(Stats& stats);
   void train_metric(Stats& stats);
-  void refresh_rollouts();
 
   CdmSettings settings_;
   torch::Device device_;
-  OffPolicyRunner runner_;
-  std::unique_ptr<SacLearner> sac_;
-  models::DynamicsEnsemble model_{nullptr};
-  std::unique_ptr<models::EnsembleTrainer> model_trainer_;
+  ModelBasedSac core_;
   models::ContractionMetric metric_{nullptr};
   std::unique_ptr<contraction::MetricLearner> metric_learner_;
   contraction::AdaptiveStabilityWeight stability_;
-  models::ModelRollouts rollouts_;
-  int64_t model_trainings_ = 0;
 };
 
 }  // namespace cdm::agents

@@ -17,6 +17,17 @@ OffPolicyRunner::Policy acting(SacLearner& learner, bool deterministic) {
   return [&learner, deterministic](const double* obs, double* action) { learner.act(obs, action, deterministic); };
 }
 
+ClosedLoopView policy_closed_loop_view(SacLearner& learner, const data::ReplayBuffer& replay) {
+  ClosedLoopView v;
+  auto policy = learner.policy().ptr();
+  v.policy = [policy](const torch::Tensor& x) { return policy->mean_action(x); };
+  v.policy_tangent = [policy](const torch::Tensor& x, const torch::Tensor& dx) {
+    return policy->mean_action_tangent(x, dx);
+  };
+  v.states = replay.stored().obs;
+  return v;
+}
+
 SacAgent::SacAgent(const RunConfig& config, torch::Device device)
     : settings_(config.settings<SacSettings>()), device_(device), runner_(config, settings_.schedule) {
   const auto& spec = runner_.spec();
@@ -63,16 +74,7 @@ EvalResult SacAgent::evaluate(int episodes, uint64_t seed) {
   return runner_.evaluate(acting(*sac_, true), episodes, seed);
 }
 
-ClosedLoopView SacAgent::closed_loop_view() {
-  ClosedLoopView v;
-  auto& policy = sac_->policy();
-  v.policy = [&policy](const torch::Tensor& x) { return policy->mean_action(x); };
-  v.policy_tangent = [&policy](const torch::Tensor& x, const torch::Tensor& dx) {
-    return policy->mean_action_tangent(x, dx);
-  };
-  v.states = runner_.replay().stored().obs;
-  return v;
-}
+ClosedLoopView SacAgent::closed_loop_view() { return policy_closed_loop_view(*sac_, runner_.replay()); }
 
 std::string SacAgent::fingerprint() const {
   const auto& spec = runner_.spec();

@@ -50,5 +50,8 @@ class SacAgent : public Algorithm {
 
 // The learner's acting as the runner's policy.
 OffPolicyRunner::Policy acting(SacLearner& learner, bool deterministic);
+// The learner's deterministic policy (mean action and its tangent) and the replay buffer's states,
+// without model or metric: the closed loop of a model-free SAC run, the start of a model-based one's.
+ClosedLoopView policy_closed_loop_view(SacLearner& learner, const data::ReplayBuffer& replay);
 
 }  // namespace cdm::agents
