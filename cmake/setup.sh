@@ -7,7 +7,7 @@ packages=(
   libtorch-dev libmujoco-dev libqhull-dev libeigen3-dev
   libfmt-dev libspdlog-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libopenblas0-pthread libjemalloc-dev gnuplot-nox
+  libopenblas0-pthread libjemalloc-dev gnuplot-nox zlib1g-dev
 )
 
 missing=()

@@ -1,4 +1,5 @@
 #include "experiments/cli.h"
+#include "experiments/run.h"
 
 #include <iostream>
 
@@ -54,6 +55,9 @@ int cdm_main(int argc, const char* const* argv, std::ostream& out, std::ostream&
   try {
     init_logging(log_level);
     return action ? action(out) : 0;
+  } catch (const InterruptedError& e) {
+    err << e.what() << '\n';
+    return kExitInterrupted;
   } catch (const Error& e) {
     err << "error: " << e.what() << '\n';
     return 1;

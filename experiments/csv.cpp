@@ -1,8 +1,10 @@
 #include "experiments/csv.h"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <istream>
 #include <sstream>
@@ -41,11 +43,20 @@ std::vector<std::string> split(const std::string& line) {
   return fields;
 }
 
-// A header names every column: no field is empty or a number.
+// A column name: starts with a letter or '_' and is no spelling of a number (`nan`, `inf` and
+// `infinity` are values that failed, not names).
+bool is_name(const std::string& field) {
+  const std::string t = trim(field);
+  if (t.empty() || !(std::isalpha(static_cast<unsigned char>(t[0])) || t[0] == '_')) return false;
+  char* end = nullptr;
+  std::strtod(t.c_str(), &end);
+  return end != t.c_str() + t.size();
+}
+
+// A header names every column.
 bool is_header(const std::vector<std::string>& fields) {
   for (const auto& f : fields) {
-    double v = 0;
-    if (trim(f).empty() || parse_double(f, v)) return false;
+    if (!is_name(f)) return false;
   }
   return true;
 }
@@ -110,9 +121,13 @@ std::vector<std::vector<double>> read_numeric_csv(std::istream& in, size_t colum
 }
 
 std::vector<std::vector<double>> read_numeric_csv_file(const std::string& path, size_t columns) {
+  if (std::filesystem::is_directory(path)) throw InputError(fmt::format("'{}' is a directory, not a CSV file", path));
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("cannot open '{}'", path));
-  return read_numeric_csv(in, columns, path);
+  auto rows = read_numeric_csv(in, columns, path);
+  if (in.bad()) throw InputError(fmt::format("cannot read '{}'", path));
+  if (rows.empty()) throw InputError(fmt::format("'{}' holds no rows of numbers (empty, or a header alone)", path));
+  return rows;
 }
 
 }  // namespace cdm::experiments

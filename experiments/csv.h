@@ -11,11 +11,14 @@ namespace cdm::experiments {
 // and the offending field.
 std::vector<double> parse_number_list(const std::string& text, const std::string& what);
 
-// Reads rows of `columns` finite numbers. An optional first line that is not
-// numeric is a header and is skipped; blank lines are ignored. Errors name
-// `source` and the line number.
+// Reads rows of `columns` finite numbers. An optional first line of column names
+// (each starting with a letter or '_', none a spelling of a number such as nan,
+// inf or 1e400) is a header and is skipped; any other line with a field that is
+// not a finite number is an error; blank lines are ignored. Errors name `source`
+// and the line number.
 std::vector<std::vector<double>> read_numeric_csv(std::istream& in, size_t columns, const std::string& source);
-// Same, from a file path.
+// Same, from a file path; a directory, an unreadable file and a file without a
+// row of numbers (empty, or a header alone) are errors naming it.
 std::vector<std::vector<double>> read_numeric_csv_file(const std::string& path, size_t columns);
 
 }  // namespace cdm::experiments

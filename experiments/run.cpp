@@ -1,9 +1,13 @@
 #include "experiments/run.h"
 
+#include <csignal>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -12,9 +16,12 @@
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
+#include <unistd.h>
+
 #include "cdm/core/atomic_file.h"
 #include "cdm/core/device.h"
 #include "cdm/core/error.h"
+#include "cdm/core/file_lock.h"
 #include "cdm/core/logging.h"
 #include "cdm/core/progress.h"
 #include "cdm/core/random.h"
@@ -142,18 +149,87 @@ agents::RunConfig load_run_config(const std::string& dir) {
   return c;
 }
 
+namespace {
+
+// UTC time as ISO 8601, to the second.
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// The `started` time of an earlier summary.json in the run directory (a resumed run keeps it).
+std::string earlier_start(const fs::path& summary_path) {
+  std::ifstream in(summary_path);
+  if (!in) return "";
+  try {
+    const auto j = nlohmann::json::parse(in);
+    if (j.contains("started") && j["started"].is_string()) return j["started"].get<std::string>();
+  } catch (const nlohmann::json::exception&) {
+  }
+  return "";
+}
+
+// Set by SIGINT/SIGTERM; a second SIGINT ends the process at once.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop_signal != 0 && sig == SIGINT) {
+    const char msg[] = "\nerror: interrupted again; the last checkpoint is intact\n";
+    const ssize_t ignored = ::write(2, msg, sizeof(msg) - 1);
+    (void)ignored;
+    std::_Exit(kExitInterrupted);
+  }
+  g_stop_signal = sig;
+}
+
+// Installs on_stop_signal for SIGINT and SIGTERM for its lifetime.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  int caught() const { return g_stop_signal; }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+}  // namespace
+
+void request_stop(int signal) { g_stop_signal = signal; }
+
 RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   if (o.out_dir.empty()) throw ConfigError("no run directory given");
   const fs::path dir(o.out_dir);
   const std::string metrics_path = (dir / "metrics.csv").string();
   const std::string ckpt = checkpoint_path(o.out_dir);
+  const auto already = [&] {
+    return InputError(fmt::format("run directory '{}' already holds a run; use --resume or another --out", o.out_dir));
+  };
   if (o.resume) {
     const int64_t steps = config.steps;
     config = load_run_config(o.out_dir);
+    if (steps > 0 && steps < config.steps) {
+      throw ConfigError(fmt::format("--steps {} is below the {} steps of the run in '{}': --resume continues a run "
+                                    "(or extends it with a larger --steps), it does not shorten it",
+                                    steps, config.steps, o.out_dir));
+    }
     if (steps > 0) config.steps = steps;
-    if (!fs::exists(ckpt)) throw InputError(fmt::format("cannot resume: no checkpoint at '{}'", ckpt));
-  } else if (fs::exists(dir / "config.yaml") || fs::exists(ckpt)) {
-    throw InputError(fmt::format("run directory '{}' already holds a run; use --resume or another --out", o.out_dir));
+  } else if (fs::exists(ckpt)) {
+    throw already();
   }
   config::validate_all(config);
   // The algorithm is made before anything is written, so that a setting it refuses (e.g. CPO
@@ -162,17 +238,54 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   set_threads(config.threads);
   const auto algorithm = make_algorithm(config.algo, config, device);
   fs::create_directories(dir / "checkpoints");
-  add_log_file((dir / "log.txt").string());
-  write_text_atomic((dir / "config.yaml").string(), config::to_yaml(config));
+  std::unique_ptr<FileLock> lock;
+  try {
+    lock = std::make_unique<FileLock>((dir / "lock").string());
+  } catch (const LockedError& e) {
+    throw InputError(fmt::format("run directory '{}' is in use by process {} (another `cdm train` or `--resume` of "
+                                 "it); wait for it to end or stop it",
+                                 o.out_dir, e.holder()));
+  }
+  // Under the lock, what the directory holds decides: a checkpoint is a run to resume; without one
+  // (a start that failed or was killed before its first checkpoint) the run starts afresh.
+  const bool has_checkpoint = fs::exists(ckpt);
+  if (!o.resume && has_checkpoint) throw already();
+  const bool resume = o.resume && has_checkpoint;
+  const fs::path summary_path = dir / "summary.json";
+  const std::string started = resume ? earlier_start(summary_path) : "";
+  if (!resume) {
+    std::error_code ec;
+    fs::remove(metrics_path, ec);
+    fs::remove(summary_path, ec);
+  }
+  LogFile log((dir / "log.txt").string());
+  if (o.resume && !resume) spdlog::info("{} holds no checkpoint yet: starting the run afresh from its config", o.out_dir);
   auto& agent = *algorithm;
+  Progress progress(config.steps, fmt::format("{} {}", config.algo, config.env.name), stderr,
+                    o.progress ? 10.0 : 1e9);
+  RunSummary summary;
+  double wall_offset = 0.0;
+  const std::string preset = o.preset.empty() ? default_preset(config.algo) : o.preset;
+  SummaryFile summary_file{summary_path.string(), started.empty() ? utc_now() : started, preset};
+  const auto write_summary = [&](const std::string& status, const std::string& error) {
+    summary.env_steps = agent.env_steps();
+    summary.iterations = agent.iteration();
+    summary.wall_s = wall_offset + progress.elapsed();
+    summary_file.write(config, device, summary, status, error);
+  };
+  bool loaded = !resume;  // the algorithm holds the run's state: a failure may be recorded in summary.json
+  try {
+  write_text_atomic((dir / "config.yaml").string(), config::to_yaml(config));
   const std::string header = metrics_header(agent, config.env.cost);
   KeptMetrics kept;
-  if (o.resume) {
+  if (resume) {
     agents::load_checkpoint(agent, ckpt);
+    loaded = true;
     kept = truncate_metrics(metrics_path, header, agent.iteration());
     spdlog::info("resumed {} at iteration {}, {} env steps", o.out_dir, agent.iteration(), agent.env_steps());
   }
-  const double wall_offset = kept.wall_s;
+  wall_offset = kept.wall_s;
+  summary.best_return = kept.best_return;
   const bool new_metrics = !fs::exists(metrics_path);
   std::ofstream metrics(metrics_path, std::ios::app);
   if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
@@ -182,57 +295,91 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
                config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
   spdlog::info("allocator: {}; BLAS kernel: {}", runtime_settings().allocator,
                runtime_settings().blas_kernel.empty() ? "not OpenBLAS" : runtime_settings().blas_kernel);
-  Progress progress(config.steps, fmt::format("{} {}", config.algo, config.env.name), stderr,
-                    o.progress ? 10.0 : 1e9);
-  RunSummary summary;
-  summary.best_return = kept.best_return;
+  StopSignals signals;
   int evaluations = 0;
   bool evaluated_last = false;
   std::string status;
-  while (agent.env_steps() < config.steps) {
-    const auto s = agent.iterate();
-    evaluated_last = false;
-    const bool last = agent.env_steps() >= config.steps;
-    if (s.iteration % config.eval.every == 0 || last) {
-      const auto ev = agent.evaluate(config.eval.episodes,
-                                     evaluation_seed(config.seed));
-      agent.after_evaluation(ev);
-      const double wall = wall_offset + progress.elapsed();
-      std::string row = fmt::format("{},{},{:.3f},{},{},{}", s.iteration, s.env_steps, wall, num(ev.mean),
-                                    num(ev.std), num(s.train_return));
-      if (config.env.cost) row += "," + num(ev.cost);
-      for (const auto& [name, value] : s.values) row += "," + num(value);
-      metrics << row << '\n' << std::flush;
+    while (agent.env_steps() < config.steps) {
+      const auto s = agent.iterate();
+      evaluated_last = false;
+      bool saved = false;
+      const bool last = agent.env_steps() >= config.steps;
+      if (s.iteration % config.eval.every == 0 || last) {
+        const auto ev = agent.evaluate(config.eval.episodes, evaluation_seed(config.seed));
+        agent.after_evaluation(ev);
+        const double wall = wall_offset + progress.elapsed();
+        std::string row = fmt::format("{},{},{:.3f},{},{},{}", s.iteration, s.env_steps, wall, num(ev.mean),
+                                      num(ev.std), num(s.train_return));
+        if (config.env.cost) row += "," + num(ev.cost);
+        for (const auto& [name, value] : s.values) row += "," + num(value);
+        metrics << row << '\n' << std::flush;
+        if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
+        summary.final_return = ev.mean;
+        summary.final_return_std = ev.std;
+        summary.final_cost = ev.cost;
+        summary.best_return = std::max(summary.best_return, ev.mean);
+        ++evaluations;
+        evaluated_last = true;
+        status = fmt::format("eval {:.1f} ± {:.1f}", ev.mean, ev.std);
+        log.info(fmt::format("iteration {}: {} of {} env steps, {}, train return {}", s.iteration, s.env_steps,
+                             config.steps, status, num(s.train_return)));
+        if (evaluations % config.eval.checkpoint_every == 0 || last) {
+          agents::save_checkpoint(agent, ckpt);
+          saved = true;
+          write_summary(last ? "finished" : "running", "");
+        }
+      }
+      progress.update(agent.env_steps(), status);
+      if (signals.caught() != 0 && !last) {
+        if (!saved) agents::save_checkpoint(agent, ckpt);
+        write_summary("interrupted", "");
+        const std::string what = signals.caught() == SIGTERM ? "SIGTERM" : "SIGINT";
+        const std::string msg =
+            fmt::format("interrupted by {} after iteration {} ({} env steps); checkpoint written; continue with "
+                        "`cdm train --resume --out {}`",
+                        what, agent.iteration(), agent.env_steps(), o.out_dir);
+        log.error(msg);
+        throw InterruptedError(msg);
+      }
+    }
+    if (!evaluated_last && agent.iteration() > 0) {
+      // Resumed past the end: report the stored final evaluation.
+      const auto ev = agent.evaluate(config.eval.episodes, evaluation_seed(config.seed));
       summary.final_return = ev.mean;
       summary.final_return_std = ev.std;
       summary.final_cost = ev.cost;
       summary.best_return = std::max(summary.best_return, ev.mean);
-      ++evaluations;
-      evaluated_last = true;
-      status = fmt::format("eval {:.1f} ± {:.1f}", ev.mean, ev.std);
-      spdlog::debug("iteration {}: {} env steps, {}", s.iteration, s.env_steps, status);
-      if (evaluations % config.eval.checkpoint_every == 0 || last) agents::save_checkpoint(agent, ckpt);
     }
-    progress.update(agent.env_steps(), status);
+    progress.finish(status);
+    write_summary("finished", "");
+  } catch (const InterruptedError&) {
+    throw;
+  } catch (const std::exception& e) {
+    log.error(fmt::format("error: {}", e.what()));
+    if (loaded) {
+      try {
+        write_summary("failed", e.what());
+      } catch (const std::exception&) {
+        // The summary cannot be written either (a full disk): the error above is the one to report.
+      }
+    }
+    throw;
   }
-  if (!evaluated_last && agent.iteration() > 0) {
-    // Resumed past the end: report the stored final evaluation.
-    const auto ev = agent.evaluate(config.eval.episodes,
-                                   evaluation_seed(config.seed));
-    summary.final_return = ev.mean;
-    summary.final_return_std = ev.std;
-    summary.final_cost = ev.cost;
-    summary.best_return = std::max(summary.best_return, ev.mean);
-  }
-  progress.finish(status);
-  summary.env_steps = agent.env_steps();
-  summary.iterations = agent.iteration();
-  summary.wall_s = wall_offset + progress.elapsed();
+  log.info(fmt::format("final evaluation: {:.2f} ± {:.2f} (best {:.2f}) after {} env steps, {:.1f} s",
+                       summary.final_return, summary.final_return_std, summary.best_return, summary.env_steps,
+                       summary.wall_s));
+  return summary;
+}
 
+void SummaryFile::write(const agents::RunConfig& config, const torch::Device& device, const RunSummary& summary,
+                        const std::string& status, const std::string& error) const {
   nlohmann::json j;
+  j["status"] = status;
   j["env"] = config.env.name;
   j["algo"] = config.algo;
+  j["preset"] = preset;
   j["seed"] = config.seed;
+  j["steps"] = config.steps;
   j["final_eval_return"] = summary.final_return;
   j["final_eval_return_std"] = summary.final_return_std;
   j["best_eval_return"] = summary.best_return;
@@ -240,12 +387,15 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   j["env_steps"] = summary.env_steps;
   j["iterations"] = summary.iterations;
   j["wall_s"] = summary.wall_s;
+  j["started"] = started;
+  j["updated"] = utc_now();
+  if (status != "running") j["ended"] = j["updated"];
+  if (!error.empty()) j["error"] = error;
   j["device"] = device.str();
   j["threads"] = config.threads;
   j["runtime"] = {{"allocator", runtime_settings().allocator}, {"blas_kernel", runtime_settings().blas_kernel}};
   j["versions"] = {{"cdm", CDM_VERSION}, {"libtorch", torch_version()}, {"full", version_string()}};
-  write_text_atomic((dir / "summary.json").string(), j.dump(2) + "\n");
-  return summary;
+  write_text_atomic(path, j.dump(2) + "\n");
 }
 
 }  // namespace cdm::experiments

@@ -4,9 +4,11 @@
 //   DIR/config.yaml      the resolved config
 //   DIR/metrics.csv      one row per evaluation: kCommonMetricsColumns, `eval_cost` (the evaluation's
 //                        mean cost per episode) when env.cost is on, then the algorithm's columns
-//   DIR/summary.json     final and best evaluation return (final cost with env.cost), env steps, wall
-//                        time, versions, device
-//   DIR/log.txt          the log
+//   DIR/summary.json     status (running, finished, failed, interrupted), preset, requested steps,
+//                        final and best evaluation return (final cost with env.cost), env steps, wall
+//                        time, start/end timestamps, versions, device; written with each checkpoint
+//   DIR/log.txt          the log: start lines, each evaluation, the final evaluation or the error
+//   DIR/lock             held (flock) by the process training the run: one writer per directory
 //   DIR/checkpoints/latest.pt
 
 #include <string>
@@ -38,6 +40,17 @@ struct RunOptions {
   std::string out_dir;   // run directory
   bool resume = false;   // continue from DIR/checkpoints/latest.pt with DIR/config.yaml
   bool progress = true;  // progress display on stderr
+  std::string preset;    // the preset the config was resolved with, for summary.json ("" = the default)
+};
+
+// The exit status of a run stopped by SIGINT or SIGTERM (after its checkpoint).
+constexpr int kExitInterrupted = 3;
+
+// Thrown when a run stops on SIGINT/SIGTERM after writing its checkpoint; the message says how to
+// resume it.
+class InterruptedError : public Error {
+ public:
+  using Error::Error;
 };
 
 // Final numbers of a run.
@@ -52,8 +65,24 @@ struct RunSummary {
 };
 
 // Trains `config` into `options.out_dir`. With resume, the config is read from the run directory
-// except `steps`, which may extend the run (pass config.steps = 0 to keep the stored one).
+// except `steps`, which may extend the run (pass config.steps = 0 to keep the stored one; fewer
+// steps than the run's is a ConfigError). The directory is locked for the duration (a second
+// process is refused with the holder's PID); a directory without a checkpoint starts afresh, with
+// or without resume. SIGINT/SIGTERM finish the current iteration (and its evaluation), write a
+// checkpoint and throw InterruptedError; a second SIGINT exits at once with kExitInterrupted.
+// Any other failure is logged to log.txt, marks summary.json `failed` and is rethrown.
 RunSummary train_run(agents::RunConfig config, const RunOptions& options);
+// Makes a running train_run() of this process stop as SIGINT (2) or SIGTERM (15) would.
+void request_stop(int signal);
+
+// The summary.json of a run directory.
+struct SummaryFile {
+  std::string path;
+  std::string started;  // UTC, ISO 8601
+  std::string preset;
+  void write(const agents::RunConfig& config, const torch::Device& device, const RunSummary& summary,
+             const std::string& status, const std::string& error) const;
+};
 
 // Reads DIR/config.yaml into the run config of the algorithm it names.
 agents::RunConfig load_run_config(const std::string& dir);

@@ -5,8 +5,14 @@
 #include <fmt/format.h>
 
 #include "cdm/core/atomic_file.h"
+#include "cdm/core/checksummed_file.h"
 
 namespace cdm::agents {
+namespace {
+
+const std::string kCheckpointMagic = "CDMCKPT1";
+
+}  // namespace
 
 double IterationStats::value(const std::string& name) const {
   for (const auto& [key, v] : values)
@@ -26,14 +32,15 @@ void save_checkpoint(const Algorithm& algorithm, const std::string& path) {
   ar.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state());
   algorithm.save(inner);
   ar.write("algorithm", inner);
-  write_archive_atomic(path, ar);
+  write_text_atomic(path, checksummed(archive_bytes(ar), kCheckpointMagic));
 }
 
 void load_checkpoint(Algorithm& algorithm, const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(fmt::format("checkpoint '{}' does not exist", path));
+  const auto content = read_checksummed(path, kCheckpointMagic);
   torch::serialize::InputArchive ar;
   try {
-    ar.load_from(path);
+    ar.load_from(content.payload.data(), content.payload.size());
   } catch (const c10::Error& e) {
     throw InputError(
         fmt::format("checkpoint '{}' is corrupt or not a CDM checkpoint: {}", path, e.what_without_backtrace()));

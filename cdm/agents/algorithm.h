@@ -98,13 +98,15 @@ class Algorithm {
 };
 
 // The checkpoint envelope: the algorithm's fingerprint, LibTorch's generator state and the
-// algorithm's archive, written atomically (a process killed at any moment leaves the previous
-// checkpoint loadable).
+// algorithm's archive, framed with its length and CRC-32 (core/checksummed_file.h) and written
+// atomically (a process killed at any moment, or a full disk, leaves the previous checkpoint
+// loadable; a failed write throws cdm::Error naming the file).
 void save_checkpoint(const Algorithm& algorithm, const std::string& path);
-// Loads a checkpoint written by save_checkpoint(). A missing or unreadable file, or one whose
-// fingerprint differs from the algorithm's (another environment, algorithm or network size),
-// throws cdm::InputError naming the file before anything changes; an archive found incomplete
-// part-way also throws, and the algorithm must not be used afterwards.
+// Loads a checkpoint written by save_checkpoint(). A missing or unreadable file, a damaged one (its
+// checksum or length does not match), or one whose fingerprint differs from the algorithm's
+// (another environment, algorithm or network size) throws cdm::InputError naming the file before
+// anything changes; an archive found incomplete part-way also throws, and the algorithm must not be
+// used afterwards. Checkpoints written before the frame existed (a bare archive) still load.
 void load_checkpoint(Algorithm& algorithm, const std::string& path);
 
 }  // namespace cdm::agents

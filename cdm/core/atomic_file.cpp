@@ -7,6 +7,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -60,22 +62,39 @@ void write_file_atomic(const std::string& path, const std::function<void(const s
 
 void write_text_atomic(const std::string& path, const std::string& text) {
   write_file_atomic(path, [&text](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::trunc | std::ios::binary);
-    if (!out) throw Error(fmt::format("cannot write '{}'", tmp));
-    out << text;
-    out.flush();
-    if (!out) throw Error(fmt::format("cannot write '{}': write failed", tmp));
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw Error(fmt::format("cannot write '{}': {}", tmp, std::strerror(errno)));
+    const char* p = text.data();
+    size_t left = text.size();
+    while (left > 0) {
+      const ssize_t n = ::write(fd, p, left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const std::string why = n < 0 ? std::strerror(errno) : std::string("nothing written");
+        ::close(fd);
+        throw Error(fmt::format("cannot write '{}': {}", tmp, why));
+      }
+      p += n;
+      left -= static_cast<size_t>(n);
+    }
+    if (::close(fd) != 0) throw Error(fmt::format("cannot write '{}': {}", tmp, std::strerror(errno)));
   });
 }
 
+std::string archive_bytes(torch::serialize::OutputArchive& archive) {
+  // In memory first: LibTorch's file writer finishes the zip in its destructor, where a full disk
+  // would end the program instead of raising an error.
+  std::ostringstream out(std::ios::binary);
+  try {
+    archive.save_to(out);
+  } catch (const c10::Error& e) {
+    throw Error(fmt::format("cannot serialize: {}", e.what_without_backtrace()));
+  }
+  return std::move(out).str();
+}
+
 void write_archive_atomic(const std::string& path, torch::serialize::OutputArchive& archive) {
-  write_file_atomic(path, [&archive](const std::string& tmp) {
-    try {
-      archive.save_to(tmp);
-    } catch (const c10::Error& e) {
-      throw Error(fmt::format("cannot write '{}': {}", tmp, e.what_without_backtrace()));
-    }
-  });
+  write_text_atomic(path, archive_bytes(archive));
 }
 
 }  // namespace cdm

@@ -16,8 +16,12 @@ namespace cdm {
 // throws cdm::Error naming the file.
 void write_file_atomic(const std::string& path, const std::function<void(const std::string& tmp)>& write);
 
-// write_file_atomic() of a text.
+// write_file_atomic() of a text (or any bytes); a failed write (a full disk) throws cdm::Error naming
+// the file and the system's reason.
 void write_text_atomic(const std::string& path, const std::string& text);
+
+// The bytes of a LibTorch archive, serialized in memory.
+std::string archive_bytes(torch::serialize::OutputArchive& archive);
 
 // write_file_atomic() of a LibTorch archive (checkpoints, saved buffers).
 void write_archive_atomic(const std::string& path, torch::serialize::OutputArchive& archive);

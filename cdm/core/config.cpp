@@ -146,8 +146,17 @@ class Loader : public Visitor {
     }
     KeyLister lister;
     s.visit(lister);
+    std::vector<std::pair<std::string, int>> seen;  // key, line
     for (const auto& kv : node) {
       const std::string key = kv.first.as<std::string>();
+      const int line = kv.first.Mark().line + 1;
+      for (const auto& [other, other_line] : seen) {
+        if (other == key) {
+          throw ConfigError(fmt::format("{}: config key '{}' appears twice, on lines {} and {}", where,
+                                        dotted(prefix, key.c_str()), other_line, line));
+        }
+      }
+      seen.emplace_back(key, line);
       if (std::find(lister.names.begin(), lister.names.end(), key) == lister.names.end()) {
         for (const auto& [old_key, new_key] : lister.renames) {
           if (key == old_key) {
@@ -252,24 +261,24 @@ class TableWriter : public Visitor {
   std::ostringstream& out_;
 };
 
-class KeyCollector : public Visitor {
+class ValueCollector : public Visitor {
  public:
-  explicit KeyCollector(std::string prefix, std::vector<std::string>& out) : prefix_(std::move(prefix)), out_(out) {}
-  void field(const char* k, bool&, const char*) override { out_.push_back(dotted(prefix_, k)); }
-  void field(const char* k, int&, const char*, Range) override { out_.push_back(dotted(prefix_, k)); }
-  void field(const char* k, int64_t&, const char*, Range) override { out_.push_back(dotted(prefix_, k)); }
-  void field(const char* k, double&, const char*, Range) override { out_.push_back(dotted(prefix_, k)); }
-  void field(const char* k, std::string&, const char*, const std::vector<std::string>&) override {
-    out_.push_back(dotted(prefix_, k));
-  }
+  using Out = std::vector<std::pair<std::string, std::string>>;
+  explicit ValueCollector(std::string prefix, Out& out) : prefix_(std::move(prefix)), out_(out) {}
+  void field(const char* k, bool& v, const char*) override { add(k, v ? "true" : "false"); }
+  void field(const char* k, int& v, const char*, Range) override { add(k, std::to_string(v)); }
+  void field(const char* k, int64_t& v, const char*, Range) override { add(k, std::to_string(v)); }
+  void field(const char* k, double& v, const char*, Range) override { add(k, fmt::format("{}", v)); }
+  void field(const char* k, std::string& v, const char*, const std::vector<std::string>&) override { add(k, v); }
   void section(const char* k, Section& sub, const char*) override {
-    KeyCollector c(dotted(prefix_, k), out_);
+    ValueCollector c(dotted(prefix_, k), out_);
     sub.visit(c);
   }
 
  private:
+  void add(const char* k, std::string value) { out_.emplace_back(dotted(prefix_, k), std::move(value)); }
   std::string prefix_;
-  std::vector<std::string>& out_;
+  Out& out_;
 };
 
 }  // namespace
@@ -352,10 +361,16 @@ std::string markdown_table(Section& root) {
   return out.str();
 }
 
+std::vector<std::pair<std::string, std::string>> values(Section& root) {
+  std::vector<std::pair<std::string, std::string>> out;
+  ValueCollector c("", out);
+  root.visit(c);
+  return out;
+}
+
 std::vector<std::string> keys(Section& root) {
   std::vector<std::string> out;
-  KeyCollector c("", out);
-  root.visit(c);
+  for (auto& [key, value] : values(root)) out.push_back(key);
   return out;
 }
 

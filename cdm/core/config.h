@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace YAML {
@@ -86,5 +87,7 @@ std::string to_yaml(Section& root);
 std::string markdown_table(Section& root);
 // Every dotted field key, in declaration order.
 std::vector<std::string> keys(Section& root);
+// Every dotted field key with its value as text (numbers as to_yaml writes them), in declaration order.
+std::vector<std::pair<std::string, std::string>> values(Section& root);
 
 }  // namespace cdm::config

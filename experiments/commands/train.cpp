@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "cdm/core/config.h"
 #include "cdm/core/error.h"
 #include "experiments/algorithms.h"
 #include "experiments/commands/commands.h"
@@ -28,6 +29,43 @@ struct TrainArgs {
   bool resume = false;
 };
 
+// With --resume the run's own config holds: flags that would change it are refused, naming what
+// each would change.
+void check_resume_flags(const TrainArgs& a, const std::string& dir) {
+  if (!a.preset.empty()) {
+    throw ConfigError(fmt::format("--preset with --resume: the run in '{}' keeps the config it was started with "
+                                  "(its preset included); start a new run with another --out instead",
+                                  dir));
+  }
+  auto stored = load_run_config(dir);
+  auto changed = load_run_config(dir);
+  if (!a.algo.empty() && a.algo != stored.algo) {
+    throw ConfigError(fmt::format("--algo {} with --resume: the run in '{}' trains {}; start a new run with another "
+                                  "--out instead",
+                                  a.algo, dir, stored.algo));
+  }
+  if (!a.env.empty()) changed.env.name = a.env;
+  if (!a.config_file.empty()) config::load_file(changed, a.config_file);
+  for (const auto& s : a.sets) config::apply_override(changed, s);
+  if (a.seed >= 0) changed.seed = a.seed;
+  if (!a.device.empty()) changed.device = a.device;
+  if (a.threads > 0) changed.threads = a.threads;
+  changed.steps = stored.steps;  // --steps is checked by the run: more extends it
+  const auto before = config::values(stored);
+  const auto after = config::values(changed);
+  std::string diffs;
+  for (size_t i = 0; i < before.size() && i < after.size(); ++i) {
+    if (before[i].second == after[i].second) continue;
+    diffs += fmt::format("{}{}: {} -> {}", diffs.empty() ? "" : ", ", before[i].first, before[i].second,
+                         after[i].second);
+  }
+  if (!diffs.empty()) {
+    throw ConfigError(fmt::format("--resume continues the run in '{}' with its own config; the flags given would "
+                                  "change it ({}); start a new run with another --out instead",
+                                  dir, diffs));
+  }
+}
+
 int run_train(const TrainArgs& a, std::ostream& out) {
   std::string dir = a.out;
   auto cfg = make_run_config("cdm");
@@ -42,11 +80,13 @@ int run_train(const TrainArgs& a, std::ostream& out) {
     if (dir.empty()) dir = fmt::format("runs/{}-{}-s{}", cfg.env.name, cfg.algo, cfg.seed);
   } else {
     if (dir.empty()) throw ConfigError("--resume needs --out DIR, the run directory to continue");
+    check_resume_flags(a, dir);
     cfg.steps = a.steps;
   }
   RunOptions opts;
   opts.out_dir = dir;
   opts.resume = a.resume;
+  opts.preset = a.preset;
   const auto s = train_run(cfg, opts);
   out << fmt::format("final evaluation: {:.2f} ± {:.2f} (best {:.2f}) after {} env steps, {:.1f} s\n", s.final_return,
                      s.final_return_std, s.best_return, s.env_steps, s.wall_s);

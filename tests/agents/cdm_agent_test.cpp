@@ -209,9 +209,9 @@ TEST(CdmAgent, CorruptOrMismatchedCheckpointIsAClearError) {
               HasSubstr("corrupt"));
   EXPECT_THAT(error_of([&] { agents::load_checkpoint(a.agent, (dir.path() / "missing.pt").string()); }),
               HasSubstr("does not exist"));
-  // Truncated file.
+  // Truncated file: its frame's length no longer matches.
   std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
-  EXPECT_THAT(error_of([&] { agents::load_checkpoint(a.agent, path); }), HasSubstr("corrupt"));
+  EXPECT_THAT(error_of([&] { agents::load_checkpoint(a.agent, path); }), HasSubstr("truncated"));
 }
 
 TEST(CdmAgent, NonFiniteParameterStopsTheRunNamingIt) {

@@ -122,6 +122,27 @@ TEST(Config, FileErrorsNameTheFile) {
   EXPECT_EQ(c.steps, 5);
 }
 
+TEST(Config, ARepeatedKeyIsAnErrorNamingTheKeyAndBothLines) {
+  cdm::testing::TempDir dir;
+  Outer c;
+  const auto twice = dir.write("twice.yaml", "steps: 5\ninner:\n  alpha: 0.5\n  n: 2\n  alpha: 0.7\n");
+  EXPECT_THAT(error_of([&] { load_file(c, twice); }),
+              HasSubstr(twice + ": config key 'inner.alpha' appears twice, on lines 3 and 5"));
+  const auto top = dir.write("top.yaml", "steps: 5\nsteps: 6\n");
+  EXPECT_THAT(error_of([&] { load_file(c, top); }), HasSubstr("'steps' appears twice, on lines 1 and 2"));
+}
+
+TEST(Config, ValuesListEveryFieldWithItsValue) {
+  Outer c;
+  c.inner.alpha = 0.5;
+  const auto v = values(c);
+  ASSERT_EQ(v.size(), 5u);
+  EXPECT_EQ(v[0], (std::pair<std::string, std::string>{"steps", "1000"}));
+  EXPECT_EQ(v[1], (std::pair<std::string, std::string>{"inner.alpha", "0.5"}));
+  EXPECT_EQ(v[3], (std::pair<std::string, std::string>{"inner.flag", "false"}));
+  EXPECT_EQ(v[4], (std::pair<std::string, std::string>{"inner.mode", "closed"}));
+}
+
 TEST(Config, MarkdownTableAndKeysListEveryField) {
   Outer c;
   const auto table = markdown_table(c);

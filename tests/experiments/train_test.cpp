@@ -1,14 +1,23 @@
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cdm/core/atomic_file.h"
 #include "cdm/core/config.h"
+#include "cdm/core/file_lock.h"
 #include "experiments/algorithms.h"
 #include "experiments/run.h"
+#include "tests/support/error_of.h"
 #include "tests/support/run_cli.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/tiny_config.h"
@@ -305,4 +314,189 @@ TEST(TrainRun, WithTheEnvironmentsCostEveryAlgorithmReportsEvalCost) {
   std::string header;
   std::getline(in, header);
   EXPECT_THAT(header, ::testing::Not(HasSubstr("eval_cost")));
+}
+
+namespace {
+
+// A tiny CDM run of `steps` env steps trained into `dir` through the command line.
+cdm::testing::CliResult train_tiny(const std::string& dir, int steps, std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{"train", "--env", "pendulum", "--steps", std::to_string(steps), "--seed", "3",
+                                "--out", dir, "--set", "schedule.warmup_steps=200", "--set",
+                                "schedule.iteration_steps=100", "--set", "schedule.model_updates=3", "--set",
+                                "schedule.metric_updates=3", "--set", "schedule.rollout_batch=50", "--set",
+                                "eval.episodes=1", "--set", "sac.hidden_width=16", "--set", "sac.batch_size=32",
+                                "--set", "schedule.batch_size=32", "--set", "model.hidden=16", "--set",
+                                "metric.hidden=8"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return cdm::testing::run_cli(args);
+}
+
+}  // namespace
+
+TEST(TrainRun, ASecondWriterIsRefusedWithTheHoldersPid) {
+  cdm::testing::TempDir tmp;
+  const auto dir = tmp.path() / "run";
+  fs::create_directories(dir);
+  const std::string config_text = "algo: cdm\nsteps: 123\n";
+  write_text_atomic((dir / "config.yaml").string(), config_text);
+  FileLock held((dir / "lock").string());  // as a `cdm train` of this directory in another process holds it
+  experiments::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  const auto message = test::error_of([&] { experiments::train_run(test::tiny_config(), o); });
+  EXPECT_THAT(message, HasSubstr("is in use by process " + std::to_string(::getpid())));
+  o.resume = true;
+  auto request = experiments::make_run_config("cdm");
+  request.steps = 0;
+  EXPECT_THAT(test::error_of([&] { experiments::train_run(request, o); }), HasSubstr("is in use by process"));
+  EXPECT_EQ(read_file(dir / "config.yaml"), config_text);  // nothing of the holder's run was touched
+  EXPECT_FALSE(fs::exists(dir / "metrics.csv"));
+}
+
+TEST(TrainRun, ADirectoryWithoutACheckpointStartsAfresh) {
+  // What a start killed before its first checkpoint leaves: a config, a log, a metrics row, no checkpoint.
+  for (const bool resume : {false, true}) {
+    cdm::testing::TempDir tmp;
+    const auto dir = tmp.path() / "run";
+    auto cfg = test::tiny_config();
+    cfg.steps = 400;
+    fs::create_directories(dir / "checkpoints");
+    write_text_atomic((dir / "config.yaml").string(), config::to_yaml(cfg));
+    write_text_atomic((dir / "log.txt").string(), "");
+    write_text_atomic((dir / "metrics.csv").string(), "stale,row\n");
+    experiments::RunOptions o;
+    o.out_dir = dir.string();
+    o.progress = false;
+    o.resume = resume;
+    auto request = resume ? experiments::make_run_config("cdm") : cfg;
+    if (resume) request.steps = 0;
+    const auto s = experiments::train_run(request, o);
+    EXPECT_EQ(s.env_steps, 400) << "resume " << resume;
+    EXPECT_EQ(read_rows(dir / "metrics.csv").size(), 4u) << "resume " << resume;
+    EXPECT_TRUE(fs::exists(dir / "checkpoints" / "latest.pt"));
+  }
+}
+
+TEST(Cli, ResumeRefusesFlagsThatWouldChangeTheRun) {
+  cdm::testing::TempDir tmp;
+  const auto dir = (tmp.path() / "run").string();
+  ASSERT_EQ(train_tiny(dir, 300).code, 0);
+  const auto config_before = read_file(fs::path(dir) / "config.yaml");
+  const auto refused = [&](std::vector<std::string> flags, const std::string& says) {
+    std::vector<std::string> args{"train", "--resume", "--out", dir};
+    args.insert(args.end(), flags.begin(), flags.end());
+    const auto r = cdm::testing::run_cli(args);
+    EXPECT_EQ(r.code, 1) << flags[0];
+    EXPECT_THAT(r.err, HasSubstr(says)) << flags[0];
+  };
+  refused({"--env", "cartpole_continuous"}, "env.name: pendulum -> cartpole_continuous");
+  refused({"--seed", "4"}, "seed: 3 -> 4");
+  refused({"--set", "sac.lr=0.5"}, "sac.lr: 0.001 -> 0.5");
+  refused({"--algo", "sac"}, "trains cdm");
+  refused({"--preset", "paper"}, "--preset with --resume");
+  refused({"--steps", "200"}, "--steps 200 is below the 300 steps");
+  const auto yaml = (tmp.path() / "other.yaml").string();
+  write_text_atomic(yaml, "eval:\n  episodes: 7\n");
+  refused({"--config", yaml}, "eval.episodes: 1 -> 7");
+  EXPECT_EQ(read_file(fs::path(dir) / "config.yaml"), config_before);
+  // Flags that change nothing are accepted; more steps extend the run.
+  const auto same = cdm::testing::run_cli({"train", "--resume", "--out", dir, "--env", "pendulum", "--seed", "3"});
+  EXPECT_EQ(same.code, 0) << same.err;
+  const auto longer = cdm::testing::run_cli({"train", "--resume", "--out", dir, "--steps", "400"});
+  ASSERT_EQ(longer.code, 0) << longer.err;
+  EXPECT_THAT(longer.out, HasSubstr("after 400 env steps"));
+}
+
+TEST(Cli, ADamagedCheckpointIsRefusedNamingTheFile) {
+  cdm::testing::TempDir tmp;
+  const auto dir = (tmp.path() / "run").string();
+  ASSERT_EQ(train_tiny(dir, 300).code, 0);
+  const auto ckpt = experiments::checkpoint_path(dir);
+  std::string bytes = read_file(ckpt);
+  ASSERT_GT(bytes.size(), 2000u);
+  for (size_t i = 0; i < 400; ++i) bytes[1000 + i] = static_cast<char>(bytes[1000 + i] ^ 0x5a);
+  write_text_atomic(ckpt, bytes);
+  const auto e = cdm::testing::run_cli({"eval", "--run", dir});
+  EXPECT_EQ(e.code, 1);
+  EXPECT_THAT(e.err, HasSubstr(ckpt));
+  EXPECT_THAT(e.err, HasSubstr("damaged"));
+  const auto r = cdm::testing::run_cli({"train", "--resume", "--out", dir, "--steps", "400"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("damaged"));
+  // Cut short, too.
+  write_text_atomic(ckpt, bytes.substr(0, bytes.size() / 2));
+  EXPECT_THAT(cdm::testing::run_cli({"eval", "--run", dir}).err, HasSubstr("truncated"));
+}
+
+TEST(TrainRun, LogAndSummaryFollowTheRun) {
+  cdm::testing::TempDir tmp;
+  const auto dir = (tmp.path() / "run").string();
+  const auto r = train_tiny(dir, 300);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto log = read_file(fs::path(dir) / "log.txt");
+  EXPECT_THAT(log, HasSubstr("iteration 1: 100 of 300 env steps, eval"));
+  EXPECT_THAT(log, HasSubstr("iteration 3: 300 of 300 env steps"));
+  EXPECT_THAT(log, HasSubstr("final evaluation:"));
+  const auto j = nlohmann::json::parse(read_file(fs::path(dir) / "summary.json"));
+  EXPECT_EQ(j["status"], "finished");
+  EXPECT_EQ(j["preset"], "efficient");
+  EXPECT_EQ(j["steps"], 300);
+  EXPECT_TRUE(j["started"].is_string());
+  EXPECT_TRUE(j["ended"].is_string());
+  // A run that fails records the error in its log and its summary.
+  write_text_atomic((fs::path(dir) / "metrics.csv").string(), "not,the,header\n");
+  const auto g = cdm::testing::run_cli({"train", "--resume", "--out", dir, "--steps", "500"});
+  EXPECT_EQ(g.code, 1);
+  EXPECT_THAT(read_file(fs::path(dir) / "log.txt"), HasSubstr("error: '" + dir + "/metrics.csv' is not the metrics file"));
+  const auto failed = nlohmann::json::parse(read_file(fs::path(dir) / "summary.json"));
+  EXPECT_EQ(failed["status"], "failed");
+  EXPECT_THAT(failed["error"].get<std::string>(), HasSubstr("is not the metrics file"));
+}
+
+TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
+  cdm::testing::TempDir tmp;
+  const auto dir = tmp.path() / "run";
+  experiments::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  auto cfg = test::tiny_config();
+  cfg.steps = 3000;
+  cfg.eval.checkpoint_every = 100;  // no checkpoint but the one the signal asks for
+  std::atomic<bool> done{false};
+  std::string running_status;
+  std::thread stopper([&] {
+    // Once the first evaluation row is written, as SIGINT from the keyboard would.
+    while (!done) {
+      std::ifstream in(dir / "metrics.csv");
+      std::string header, row;
+      if (std::getline(in, header) && std::getline(in, row) && !row.empty()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    experiments::request_stop(SIGINT);
+  });
+  std::string message;
+  try {
+    experiments::train_run(cfg, o);
+  } catch (const experiments::InterruptedError& e) {
+    message = e.what();
+  }
+  done = true;
+  stopper.join();
+  EXPECT_THAT(message, HasSubstr("interrupted by SIGINT"));
+  EXPECT_THAT(message, HasSubstr("cdm train --resume --out " + dir.string()));
+  ASSERT_TRUE(fs::exists(dir / "checkpoints" / "latest.pt"));
+  const auto j = nlohmann::json::parse(read_file(dir / "summary.json"));
+  EXPECT_EQ(j["status"], "interrupted");
+  const int64_t stopped_at = j["env_steps"].get<int64_t>();
+  EXPECT_LT(stopped_at, 3000);
+  EXPECT_EQ(read_rows(dir / "metrics.csv").size(), static_cast<size_t>(stopped_at / 100));
+  EXPECT_THAT(read_file(dir / "log.txt"), HasSubstr("interrupted by SIGINT"));
+  // The interrupted run continues from its checkpoint to the end.
+  o.resume = true;
+  auto request = experiments::make_run_config("cdm");
+  request.steps = 0;
+  const auto s = experiments::train_run(request, o);
+  EXPECT_EQ(s.env_steps, 3000);
+  EXPECT_EQ(read_rows(dir / "metrics.csv").size(), 30u);
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir / "summary.json"))["status"], "finished");
 }
