@@ -259,7 +259,9 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
     fs::remove(summary_path, ec);
   }
   LogFile log((dir / "log.txt").string());
-  if (o.resume && !resume) spdlog::info("{} holds no checkpoint yet: starting the run afresh from its config", o.out_dir);
+  if (o.resume && !resume) {
+    spdlog::info("{} holds no checkpoint yet: starting the run afresh from its config", o.out_dir);
+  }
   auto& agent = *algorithm;
   Progress progress(config.steps, fmt::format("{} {}", config.algo, config.env.name), stderr,
                     o.progress ? 10.0 : 1e9);
@@ -275,83 +277,83 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   };
   bool loaded = !resume;  // the algorithm holds the run's state: a failure may be recorded in summary.json
   try {
-  write_text_atomic((dir / "config.yaml").string(), config::to_yaml(config));
-  const std::string header = metrics_header(agent, config.env.cost);
-  KeptMetrics kept;
-  if (resume) {
-    agents::load_checkpoint(agent, ckpt);
-    loaded = true;
-    kept = truncate_metrics(metrics_path, header, agent.iteration());
-    spdlog::info("resumed {} at iteration {}, {} env steps", o.out_dir, agent.iteration(), agent.env_steps());
-  }
-  wall_offset = kept.wall_s;
-  summary.best_return = kept.best_return;
-  const bool new_metrics = !fs::exists(metrics_path);
-  std::ofstream metrics(metrics_path, std::ios::app);
-  if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
-  if (new_metrics) metrics << header << '\n' << std::flush;
+    write_text_atomic((dir / "config.yaml").string(), config::to_yaml(config));
+    const std::string header = metrics_header(agent, config.env.cost);
+    KeptMetrics kept;
+    if (resume) {
+      agents::load_checkpoint(agent, ckpt);
+      loaded = true;
+      kept = truncate_metrics(metrics_path, header, agent.iteration());
+      spdlog::info("resumed {} at iteration {}, {} env steps", o.out_dir, agent.iteration(), agent.env_steps());
+    }
+    wall_offset = kept.wall_s;
+    summary.best_return = kept.best_return;
+    const bool new_metrics = !fs::exists(metrics_path);
+    std::ofstream metrics(metrics_path, std::ios::app);
+    if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
+    if (new_metrics) metrics << header << '\n' << std::flush;
 
-  spdlog::info("training {} on {} for {} env steps (seed {}, device {}, {} thread(s)) into {}", config.algo,
-               config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
-  spdlog::info("allocator: {}; BLAS kernel: {}", runtime_settings().allocator,
-               runtime_settings().blas_kernel.empty() ? "not OpenBLAS" : runtime_settings().blas_kernel);
-  StopSignals signals;
-  int evaluations = 0;
-  bool evaluated_last = false;
-  std::string status;
-    while (agent.env_steps() < config.steps) {
-      const auto s = agent.iterate();
-      evaluated_last = false;
-      bool saved = false;
-      const bool last = agent.env_steps() >= config.steps;
-      if (s.iteration % config.eval.every == 0 || last) {
+    spdlog::info("training {} on {} for {} env steps (seed {}, device {}, {} thread(s)) into {}", config.algo,
+                 config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
+    spdlog::info("allocator: {}; BLAS kernel: {}", runtime_settings().allocator,
+                 runtime_settings().blas_kernel.empty() ? "not OpenBLAS" : runtime_settings().blas_kernel);
+    StopSignals signals;
+    int evaluations = 0;
+    bool evaluated_last = false;
+    std::string status;
+      while (agent.env_steps() < config.steps) {
+        const auto s = agent.iterate();
+        evaluated_last = false;
+        bool saved = false;
+        const bool last = agent.env_steps() >= config.steps;
+        if (s.iteration % config.eval.every == 0 || last) {
+          const auto ev = agent.evaluate(config.eval.episodes, evaluation_seed(config.seed));
+          agent.after_evaluation(ev);
+          const double wall = wall_offset + progress.elapsed();
+          std::string row = fmt::format("{},{},{:.3f},{},{},{}", s.iteration, s.env_steps, wall, num(ev.mean),
+                                        num(ev.std), num(s.train_return));
+          if (config.env.cost) row += "," + num(ev.cost);
+          for (const auto& [name, value] : s.values) row += "," + num(value);
+          metrics << row << '\n' << std::flush;
+          if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
+          summary.final_return = ev.mean;
+          summary.final_return_std = ev.std;
+          summary.final_cost = ev.cost;
+          summary.best_return = std::max(summary.best_return, ev.mean);
+          ++evaluations;
+          evaluated_last = true;
+          status = fmt::format("eval {:.1f} ± {:.1f}", ev.mean, ev.std);
+          log.info(fmt::format("iteration {}: {} of {} env steps, {}, train return {}", s.iteration, s.env_steps,
+                               config.steps, status, num(s.train_return)));
+          if (evaluations % config.eval.checkpoint_every == 0 || last) {
+            agents::save_checkpoint(agent, ckpt);
+            saved = true;
+            write_summary(last ? "finished" : "running", "");
+          }
+        }
+        progress.update(agent.env_steps(), status);
+        if (signals.caught() != 0 && !last) {
+          if (!saved) agents::save_checkpoint(agent, ckpt);
+          write_summary("interrupted", "");
+          const std::string what = signals.caught() == SIGTERM ? "SIGTERM" : "SIGINT";
+          const std::string msg =
+              fmt::format("interrupted by {} after iteration {} ({} env steps); checkpoint written; continue with "
+                          "`cdm train --resume --out {}`",
+                          what, agent.iteration(), agent.env_steps(), o.out_dir);
+          log.error(msg);
+          throw InterruptedError(msg);
+        }
+      }
+      if (!evaluated_last && agent.iteration() > 0) {
+        // Resumed past the end: report the stored final evaluation.
         const auto ev = agent.evaluate(config.eval.episodes, evaluation_seed(config.seed));
-        agent.after_evaluation(ev);
-        const double wall = wall_offset + progress.elapsed();
-        std::string row = fmt::format("{},{},{:.3f},{},{},{}", s.iteration, s.env_steps, wall, num(ev.mean),
-                                      num(ev.std), num(s.train_return));
-        if (config.env.cost) row += "," + num(ev.cost);
-        for (const auto& [name, value] : s.values) row += "," + num(value);
-        metrics << row << '\n' << std::flush;
-        if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
         summary.final_return = ev.mean;
         summary.final_return_std = ev.std;
         summary.final_cost = ev.cost;
         summary.best_return = std::max(summary.best_return, ev.mean);
-        ++evaluations;
-        evaluated_last = true;
-        status = fmt::format("eval {:.1f} ± {:.1f}", ev.mean, ev.std);
-        log.info(fmt::format("iteration {}: {} of {} env steps, {}, train return {}", s.iteration, s.env_steps,
-                             config.steps, status, num(s.train_return)));
-        if (evaluations % config.eval.checkpoint_every == 0 || last) {
-          agents::save_checkpoint(agent, ckpt);
-          saved = true;
-          write_summary(last ? "finished" : "running", "");
-        }
       }
-      progress.update(agent.env_steps(), status);
-      if (signals.caught() != 0 && !last) {
-        if (!saved) agents::save_checkpoint(agent, ckpt);
-        write_summary("interrupted", "");
-        const std::string what = signals.caught() == SIGTERM ? "SIGTERM" : "SIGINT";
-        const std::string msg =
-            fmt::format("interrupted by {} after iteration {} ({} env steps); checkpoint written; continue with "
-                        "`cdm train --resume --out {}`",
-                        what, agent.iteration(), agent.env_steps(), o.out_dir);
-        log.error(msg);
-        throw InterruptedError(msg);
-      }
-    }
-    if (!evaluated_last && agent.iteration() > 0) {
-      // Resumed past the end: report the stored final evaluation.
-      const auto ev = agent.evaluate(config.eval.episodes, evaluation_seed(config.seed));
-      summary.final_return = ev.mean;
-      summary.final_return_std = ev.std;
-      summary.final_cost = ev.cost;
-      summary.best_return = std::max(summary.best_return, ev.mean);
-    }
-    progress.finish(status);
-    write_summary("finished", "");
+      progress.finish(status);
+      write_summary("finished", "");
   } catch (const InterruptedError&) {
     throw;
   } catch (const std::exception& e) {

@@ -45,6 +45,14 @@ std::vector<std::vector<std::string>> read_rows(const fs::path& csv, const std::
   return rows;
 }
 
+// Options of a run into `dir` without the progress display.
+experiments::RunOptions quiet_options(const fs::path& dir) {
+  experiments::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  return o;
+}
+
 std::string read_file(const fs::path& p) {
   std::ifstream in(p);
   std::stringstream ss;
@@ -57,9 +65,7 @@ std::string read_file(const fs::path& p) {
 TEST(TrainRun, WritesTheRunDirectory) {
   cdm::testing::TempDir tmp;
   const auto dir = tmp.path() / "run";
-  experiments::RunOptions o;
-  o.out_dir = dir.string();
-  o.progress = false;
+  auto o = quiet_options(dir);
   auto cfg = test::tiny_config();
   cfg.steps = 500;
   const auto s = experiments::train_run(cfg, o);
@@ -87,9 +93,7 @@ TEST(TrainRun, WritesTheRunDirectory) {
 TEST(TrainRun, ResumeContinuesMetricsWithoutDuplicates) {
   cdm::testing::TempDir tmp;
   const auto dir = tmp.path() / "run";
-  experiments::RunOptions o;
-  o.out_dir = dir.string();
-  o.progress = false;
+  auto o = quiet_options(dir);
   auto cfg = test::tiny_config();
   cfg.steps = 400;
   experiments::train_run(cfg, o);
@@ -179,9 +183,7 @@ TEST(Readme, DocumentsEveryConfigKey) {
 TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {
   cdm::testing::TempDir tmp;
   const auto dir = tmp.path() / "run";
-  experiments::RunOptions o;
-  o.out_dir = dir.string();
-  o.progress = false;
+  auto o = quiet_options(dir);
   auto cfg = test::tiny_config();
   cfg.steps = 300;
   experiments::train_run(cfg, o);
@@ -257,9 +259,7 @@ TEST(Cli, AlgorithmsAreChosenByNameAndOwnTheirSettings) {
 TEST(TrainRun, SacRunDirectoryHasItsOwnColumnsAndResumes) {
   cdm::testing::TempDir tmp;
   const auto dir = tmp.path() / "run";
-  experiments::RunOptions o;
-  o.out_dir = dir.string();
-  o.progress = false;
+  auto o = quiet_options(dir);
   auto cfg = test::tiny_config("pendulum", "sac");
   cfg.steps = 400;
   experiments::train_run(cfg, o);
@@ -278,9 +278,7 @@ TEST(TrainRun, WithTheEnvironmentsCostEveryAlgorithmReportsEvalCost) {
   for (const char* algo : {"sac", "ppo", "cpo"}) {
     SCOPED_TRACE(algo);
     const auto dir = tmp.path() / algo;
-    experiments::RunOptions o;
-    o.out_dir = dir.string();
-    o.progress = false;
+    auto o = quiet_options(dir);
     auto cfg = test::tiny_config("pendulum", algo);
     cfg.env.cost = true;
     cfg.steps = 400;
@@ -304,9 +302,7 @@ TEST(TrainRun, WithTheEnvironmentsCostEveryAlgorithmReportsEvalCost) {
   }
   // Without it: no column.
   const auto dir = tmp.path() / "plain";
-  experiments::RunOptions o;
-  o.out_dir = dir.string();
-  o.progress = false;
+  auto o = quiet_options(dir);
   auto cfg = test::tiny_config("pendulum", "sac");
   cfg.steps = 200;
   experiments::train_run(cfg, o);
@@ -340,9 +336,7 @@ TEST(TrainRun, ASecondWriterIsRefusedWithTheHoldersPid) {
   const std::string config_text = "algo: cdm\nsteps: 123\n";
   write_text_atomic((dir / "config.yaml").string(), config_text);
   FileLock held((dir / "lock").string());  // as a `cdm train` of this directory in another process holds it
-  experiments::RunOptions o;
-  o.out_dir = dir.string();
-  o.progress = false;
+  auto o = quiet_options(dir);
   const auto message = test::error_of([&] { experiments::train_run(test::tiny_config(), o); });
   EXPECT_THAT(message, HasSubstr("is in use by process " + std::to_string(::getpid())));
   o.resume = true;
@@ -364,9 +358,7 @@ TEST(TrainRun, ADirectoryWithoutACheckpointStartsAfresh) {
     write_text_atomic((dir / "config.yaml").string(), config::to_yaml(cfg));
     write_text_atomic((dir / "log.txt").string(), "");
     write_text_atomic((dir / "metrics.csv").string(), "stale,row\n");
-    experiments::RunOptions o;
-    o.out_dir = dir.string();
-    o.progress = false;
+    auto o = quiet_options(dir);
     o.resume = resume;
     auto request = resume ? experiments::make_run_config("cdm") : cfg;
     if (resume) request.steps = 0;
@@ -456,14 +448,11 @@ TEST(TrainRun, LogAndSummaryFollowTheRun) {
 TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
   cdm::testing::TempDir tmp;
   const auto dir = tmp.path() / "run";
-  experiments::RunOptions o;
-  o.out_dir = dir.string();
-  o.progress = false;
+  auto o = quiet_options(dir);
   auto cfg = test::tiny_config();
   cfg.steps = 3000;
   cfg.eval.checkpoint_every = 100;  // no checkpoint but the one the signal asks for
   std::atomic<bool> done{false};
-  std::string running_status;
   std::thread stopper([&] {
     // Once the first evaluation row is written, as SIGINT from the keyboard would.
     while (!done) {
