@@ -1,12 +1,13 @@
 # Top-level commands. Each target installs what is missing (cmake/setup.sh),
 # configures a Release build in build/ and builds before running.
 
+SHELL := /bin/bash
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_ARGS ?=
 CDM := $(BUILD)/bin/cdm
 
-.PHONY: all setup configure build run test test-slow bench clean
+.PHONY: all setup configure build run test test-slow bench clean configure-asan fuzz test-asan
 
 all: build
 
@@ -57,5 +58,39 @@ bench: build
 	  $$([ -f $(RESULTS)/peer.txt ] && echo --peer $(RESULTS)/peer.txt) --out $(RESULTS)/latest.md
 	@cat $(RESULTS)/latest.md
 
+# The sanitizer build (clang, AddressSanitizer + UndefinedBehaviorSanitizer, libFuzzer's coverage
+# hooks) in build-asan/: `make test-asan` runs the fast suite in it (without the install and bench
+# tests, which build or time the Release tree), `make fuzz` runs each fuzz target for FUZZ_TIME
+# seconds or FUZZ_RUNS inputs, whichever comes first, writing new inputs to build-asan/fuzz/work/.
+# LibTorch's own reports are suppressed by the files in cmake/sanitizers/ (nothing of ours is).
+ASAN_BUILD ?= build-asan
+FUZZ_TIME ?= 600
+FUZZ_RUNS ?= 1000000
+FUZZ_TARGETS ?= config set csv metrics checkpoint
+SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:detect_odr_violation=0:abort_on_error=1 \
+  LSAN_OPTIONS=suppressions=$(CURDIR)/cmake/sanitizers/lsan.supp:print_suppressions=0 \
+  UBSAN_OPTIONS=suppressions=$(CURDIR)/cmake/sanitizers/ubsan.supp:print_stacktrace=1:halt_on_error=1
+configure-asan:
+	@bash cmake/setup.sh --sanitizers
+	@CC=clang-14 CXX=clang++-14 cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Release -DCDM_SANITIZE=ON -DCDM_FUZZ=ON \
+	  $(CMAKE_ARGS) > $(ASAN_BUILD).configure.log 2>&1 || { cat $(ASAN_BUILD).configure.log; exit 1; }
+	@rm -f $(ASAN_BUILD).configure.log
+
+test-asan: configure-asan
+	@cmake --build $(ASAN_BUILD) -j $(JOBS)
+	@cd $(ASAN_BUILD) && $(SANITIZER_ENV) ctest -L fast -E '^(install|bench)\.' --output-on-failure -j $(JOBS)
+
+fuzz: configure-asan
+	@cmake --build $(ASAN_BUILD) -j $(JOBS) --target $(addprefix cdm_fuzz_,$(FUZZ_TARGETS))
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(ASAN_BUILD)/fuzz/work/$$t; \
+	  $(SANITIZER_ENV) $(ASAN_BUILD)/bin/cdm_fuzz_$$t -max_total_time=$(FUZZ_TIME) -runs=$(FUZZ_RUNS) \
+	    -rss_limit_mb=4096 -timeout=30 -print_final_stats=1 $(ASAN_BUILD)/fuzz/work/$$t fuzz/corpus/$$t \
+	    > $(ASAN_BUILD)/fuzz/$$t.log 2>&1; status=$$?; \
+	  echo "fuzz $$t: exit $$status, $$(grep -h 'stat::number_of_executed_units' $(ASAN_BUILD)/fuzz/$$t.log) \
+	    $$(grep -h 'Done [0-9]* runs in' $(ASAN_BUILD)/fuzz/$$t.log) (log: $(ASAN_BUILD)/fuzz/$$t.log)"; \
+	  test $$status -eq 0 || { tail -40 $(ASAN_BUILD)/fuzz/$$t.log; exit 1; }; \
+	done
+
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD)

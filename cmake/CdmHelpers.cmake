@@ -12,6 +12,24 @@ if(CDM_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   message(STATUS "CDM: using ccache ${CDM_CCACHE}")
 endif()
 
+# cdm_instrumentation(): the sanitizer and fuzzing instrumentation of every target that follows
+# (CDM_SANITIZE: ASan + UBSan with line tables for their reports; CDM_FUZZ: libFuzzer's coverage
+# hooks, which need clang).
+macro(cdm_instrumentation)
+  if(CDM_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CDM_FUZZ needs clang (configure with CXX=clang++ CC=clang)")
+  endif()
+  if(CDM_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -gline-tables-only)
+    add_link_options(-fsanitize=address,undefined)
+    message(STATUS "CDM: AddressSanitizer + UndefinedBehaviorSanitizer build")
+  endif()
+  if(CDM_FUZZ)
+    add_compile_options(-fsanitize=fuzzer-no-link)
+    message(STATUS "CDM: fuzz targets linked against libFuzzer")
+  endif()
+endmacro()
+
 # cdm_warnings(target): the project's warning set.
 function(cdm_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)
@@ -50,7 +68,7 @@ endfunction()
 # cdm_link_allocator(target): jemalloc when available.
 # Programs link it; experiments/runtime.cpp finds it at run time (mallctl) and tunes it.
 function(cdm_link_allocator target)
-  if(CDM_JEMALLOC_LIBRARY)
+  if(CDM_JEMALLOC_LIBRARY AND NOT CDM_SANITIZE)  # AddressSanitizer brings its own allocator
     target_link_libraries(${target} PRIVATE ${CDM_JEMALLOC_LIBRARY})
   endif()
 endfunction()

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs exactly the Debian 12 packages CDM needs that are missing. Idempotent.
+# `--sanitizers` adds what the sanitizer and fuzzing build needs (clang with libFuzzer and the
+# sanitizer runtimes).
 set -euo pipefail
 
 packages=(
@@ -9,6 +11,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenblas0-pthread libjemalloc-dev gnuplot-nox zlib1g-dev
 )
+if [ "${1:-}" = "--sanitizers" ]; then
+  packages+=(clang-14 libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -79,4 +79,23 @@ torch::Tensor CartPoleContinuous::reward(const torch::Tensor& obs, const torch::
   return (~terminated(obs)).to(obs.scalar_type());
 }
 
+void CartPoleContinuous::snapshot(ByteWriter& out) const {
+  out.put(s_);
+  out.put(static_cast<uint8_t>(done_));
+  out.put(static_cast<uint8_t>(warned_));
+  out.put(steps_);
+  out.put(rng_);
+}
+
+void CartPoleContinuous::restore(ByteReader& in) {
+  double s[4];
+  in.get_raw(s, sizeof s);
+  check_state(spec_.name, std::vector<double>(s, s + 4), 4);
+  done_ = in.get<uint8_t>() != 0;
+  warned_ = in.get<uint8_t>() != 0;
+  steps_ = in.get<int>();
+  in.get(rng_);
+  std::copy(s, s + 4, s_);
+}
+
 }  // namespace cdm::envs

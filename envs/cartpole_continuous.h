@@ -37,6 +37,8 @@ class CartPoleContinuous : public Env {
                        const torch::Tensor& next_obs) const override;
   torch::Tensor terminated(const torch::Tensor& next_obs) const override;
   int elapsed_steps() const override { return steps_; }
+  void snapshot(ByteWriter& out) const override;
+  void restore(ByteReader& in) override;
   // |x| above 1 m: the cart kept within the middle of its ±2.4 m track.
   ConstraintSpec constraint() const override { return {"|x| (m)", 1.0}; }
   double constraint_value() const override { return std::abs(s_[0]); }

@@ -69,4 +69,26 @@ void check_state(const std::string& env, const std::vector<double>& state, size_
   }
 }
 
+std::vector<uint8_t> snapshot_bytes(const Env& env) {
+  ByteWriter w;
+  const auto& name = env.spec().name;
+  w.put(static_cast<uint32_t>(name.size()));
+  w.put_raw(name.data(), name.size());
+  env.snapshot(w);
+  return w.bytes();
+}
+
+void restore_bytes(Env& env, const std::vector<uint8_t>& bytes, const std::string& what) {
+  ByteReader r(bytes.data(), bytes.size(), what);
+  const auto length = r.get<uint32_t>();
+  if (length > bytes.size()) throw Error(what + ": the environment's name is damaged");
+  std::string name(length, '\0');
+  r.get_raw(name.data(), length);
+  if (name != env.spec().name) {
+    throw Error(fmt::format("{}: holds a '{}' environment, not '{}'", what, name, env.spec().name));
+  }
+  env.restore(r);
+  r.finish();
+}
+
 }  // namespace cdm::envs

@@ -12,6 +12,7 @@
 
 #include <torch/types.h>
 
+#include "cdm/core/bytes.h"
 #include "cdm/core/config.h"
 
 namespace cdm::envs {
@@ -97,6 +98,15 @@ class Env {
   // Steps taken since the last reset.
   virtual int elapsed_steps() const = 0;
 
+  // Everything that decides what the environment does from here on, mid-episode included: the
+  // physical state with whatever the simulator carries between steps (MuJoCo's whole mjData: the
+  // solver's warm start, the kinematics of the last substep), step counters and random streams,
+  // appended to `out`. restore() reads what snapshot() wrote for an environment of the same name
+  // and options, after which it steps exactly as the original would; a record that does not fit
+  // throws cdm::Error naming in.what().
+  virtual void snapshot(ByteWriter& out) const = 0;
+  virtual void restore(ByteReader& in) = 0;
+
   // The constraint this environment defines (an empty quantity: none).
   virtual ConstraintSpec constraint() const { return {}; }
   // The constrained quantity after the last step.
@@ -126,6 +136,8 @@ class EnvWrapper : public Env {
   }
   torch::Tensor terminated(const torch::Tensor& n) const override { return inner_->terminated(n); }
   int elapsed_steps() const override { return inner_->elapsed_steps(); }
+  void snapshot(ByteWriter& out) const override { inner_->snapshot(out); }
+  void restore(ByteReader& in) override { inner_->restore(in); }
   ConstraintSpec constraint() const override { return inner_->constraint(); }
   double constraint_value() const override { return inner_->constraint_value(); }
   Env& inner() { return *inner_; }
@@ -140,5 +152,10 @@ class EnvWrapper : public Env {
 
 // Checks a state vector's length and finiteness; throws cdm::InputError naming `env`.
 void check_state(const std::string& env, const std::vector<double>& state, size_t expected);
+
+// The snapshot of `env` as bytes, and its restoration from them (the whole record must be read:
+// anything else throws cdm::Error naming `what`).
+std::vector<uint8_t> snapshot_bytes(const Env& env);
+void restore_bytes(Env& env, const std::vector<uint8_t>& bytes, const std::string& what);
 
 }  // namespace cdm::envs

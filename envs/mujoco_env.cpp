@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -208,6 +209,48 @@ void MujocoEnv::set_state(const std::vector<double>& s) {
     faulted_ = true;
     check_mj_warnings(d, spec_.name + " set_state");
   }
+}
+
+namespace {
+// mjData's info header: the plain fields before its buffer pointers.
+constexpr size_t kMjDataHeader = offsetof(mjData, buffer);
+}  // namespace
+
+void MujocoEnv::snapshot(ByteWriter& out) const {
+  const mjData* d = data_.get();
+  out.put(static_cast<uint64_t>(kMjDataHeader));
+  out.put(static_cast<uint64_t>(d->nbuffer));
+  out.put_raw(d, kMjDataHeader);
+  out.put_raw(d->buffer, static_cast<size_t>(d->nbuffer));
+  out.put(steps_);
+  out.put(static_cast<uint8_t>(faulted_));
+  out.put(rng_);
+}
+
+void MujocoEnv::restore(ByteReader& in) {
+  mjData* d = data_.get();
+  const auto header = in.get<uint64_t>(), nbuffer = in.get<uint64_t>();
+  if (header != kMjDataHeader || nbuffer != static_cast<uint64_t>(d->nbuffer)) {
+    throw Error(fmt::format("{}: its MuJoCo data ({} + {} bytes) is not {}'s ({} + {} bytes)", in.what(), header,
+                            nbuffer, spec_.name, kMjDataHeader, d->nbuffer));
+  }
+  std::vector<uint8_t> info(kMjDataHeader);
+  in.get_raw(info.data(), info.size());
+  int nstack = 0, nbuffer_in_header = 0;
+  std::memcpy(&nstack, info.data() + offsetof(mjData, nstack), sizeof nstack);
+  std::memcpy(&nbuffer_in_header, info.data() + offsetof(mjData, nbuffer), sizeof nbuffer_in_header);
+  if (nstack != d->nstack || nbuffer_in_header != d->nbuffer) {
+    throw Error(fmt::format("{}: its MuJoCo data sizes are not {}'s", in.what(), spec_.name));
+  }
+  std::vector<uint8_t> buffer(static_cast<size_t>(nbuffer));
+  in.get_raw(buffer.data(), buffer.size());
+  const auto steps = in.get<int>();
+  const bool faulted = in.get<uint8_t>() != 0;
+  in.get(rng_);
+  std::memcpy(static_cast<void*>(d), info.data(), info.size());
+  std::memcpy(d->buffer, buffer.data(), buffer.size());
+  steps_ = steps;
+  faulted_ = faulted;
 }
 
 void MujocoEnv::do_simulation(const double* action) {

@@ -79,6 +79,11 @@ class MujocoEnv : public Env {
   // rejects the state (a warning during mj_forward).
   void set_state(const std::vector<double>& state) override;
   int elapsed_steps() const override { return steps_; }
+  // The whole mjData (its info header and main buffer: state, warm start, controls, the last
+  // substep's kinematics, contacts), the step counter, the fault flag and the reset stream.
+  void snapshot(ByteWriter& out) const override;
+  // Throws cdm::Error when the record's mjData sizes are not this model's.
+  void restore(ByteReader& in) override;
 
   // The shared compiled model.
   const mjModel* model() const { return model_.get(); }

@@ -70,4 +70,21 @@ torch::Tensor Pendulum::terminated(const torch::Tensor& next_obs) const {
   return torch::zeros({next_obs.size(0)}, next_obs.options().dtype(torch::kBool));
 }
 
+void Pendulum::snapshot(ByteWriter& out) const {
+  out.put(theta_);
+  out.put(theta_dot_);
+  out.put(steps_);
+  out.put(rng_);
+}
+
+void Pendulum::restore(ByteReader& in) {
+  const auto theta = in.get<double>(), theta_dot = in.get<double>();
+  const auto steps = in.get<int>();
+  check_state(spec_.name, {theta, theta_dot}, 2);
+  in.get(rng_);
+  theta_ = theta;
+  theta_dot_ = theta_dot;
+  steps_ = steps;
+}
+
 }  // namespace cdm::envs

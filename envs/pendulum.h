@@ -32,6 +32,8 @@ class Pendulum : public Env {
                        const torch::Tensor& next_obs) const override;
   torch::Tensor terminated(const torch::Tensor& next_obs) const override;
   int elapsed_steps() const override { return steps_; }
+  void snapshot(ByteWriter& out) const override;
+  void restore(ByteReader& in) override;
   // |θ̇| above 4 rad/s: a swing-up from rest needs ≈ 4.7 rad/s at the bottom even under full torque
   // all the way up, so every swing-up pays a few steps and a fast one many.
   ConstraintSpec constraint() const override { return {"|θ̇| (rad/s)", 4.0}; }

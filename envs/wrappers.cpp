@@ -106,4 +106,24 @@ void ObservationNoise::observe(double* obs) const {
   perturb(obs);
 }
 
+void TimeLimit::snapshot(ByteWriter& out) const {
+  inner_->snapshot(out);
+  out.put(steps_);
+}
+
+void TimeLimit::restore(ByteReader& in) {
+  inner_->restore(in);
+  steps_ = in.get<int>();
+}
+
+void ObservationNoise::snapshot(ByteWriter& out) const {
+  inner_->snapshot(out);
+  out.put(rng_);
+}
+
+void ObservationNoise::restore(ByteReader& in) {
+  inner_->restore(in);
+  in.get(rng_);
+}
+
 }  // namespace cdm::envs

@@ -16,6 +16,8 @@ class TimeLimit : public EnvWrapper {
   void reset_into(double* obs) override;
   StepInfo step_into(const double* action, double* obs) override;
   int elapsed_steps() const override { return steps_; }
+  void snapshot(ByteWriter& out) const override;
+  void restore(ByteReader& in) override;
   using Env::reset;
   using Env::step;
 
@@ -69,6 +71,8 @@ class ObservationNoise : public EnvWrapper {
   void reset_into(double* obs) override;
   StepInfo step_into(const double* action, double* obs) override;
   void observe(double* obs) const override;
+  void snapshot(ByteWriter& out) const override;
+  void restore(ByteReader& in) override;
   using Env::reset;
   using Env::step;
 

@@ -27,6 +27,7 @@
 #include "cdm/core/random.h"
 #include "cdm/core/version.h"
 #include "experiments/algorithms.h"
+#include "experiments/metrics_file.h"
 #include "experiments/presets.h"
 #include "experiments/runtime.h"
 #include "experiments/version_info.h"
@@ -50,50 +51,13 @@ constexpr uint64_t kStreamEval = 1'000'000;
 
 std::string num(double x) { return std::isfinite(x) ? fmt::format("{:.6g}", x) : std::string(""); }
 
-// What the kept rows of a metrics file say.
-struct KeptMetrics {
-  double wall_s = 0.0;                                          // wall time of the last kept row
-  double best_return = -std::numeric_limits<double>::infinity();  // best evaluation return
-};
-
-// Keeps the header and the rows of iterations ≤ `iteration`; a malformed row is an InputError.
+// Keeps the header and the rows of iterations ≤ `iteration` (keep_metrics_through) in place.
 KeptMetrics truncate_metrics(const std::string& path, const std::string& header, int64_t iteration) {
-  KeptMetrics kept;
   std::ifstream in(path);
-  if (!in) return kept;
-  std::vector<std::string> keep;
-  std::string line;
-  bool first = true;
-  while (std::getline(in, line)) {
-    if (first) {
-      if (line != header) {
-        throw InputError(fmt::format("'{}' is not the metrics file of this run: its header is '{}', expected '{}'",
-                                     path, line, header));
-      }
-      keep.push_back(line);
-      first = false;
-      continue;
-    }
-    if (line.empty()) continue;
-    std::stringstream ss(line);
-    std::string it, steps, w, ret;
-    std::getline(ss, it, ',');
-    std::getline(ss, steps, ',');
-    std::getline(ss, w, ',');
-    std::getline(ss, ret, ',');
-    try {
-      if (std::stoll(it) > iteration) continue;
-      kept.wall_s = std::stod(w);
-      if (!ret.empty()) kept.best_return = std::max(kept.best_return, std::stod(ret));
-    } catch (const std::exception&) {
-      throw InputError(fmt::format("'{}': malformed row '{}'", path, line));
-    }
-    keep.push_back(line);
-  }
+  if (!in) return {};
+  auto kept = keep_metrics_through(in, header, iteration, path);
   in.close();
-  std::string text;
-  for (const auto& l : keep) text += l + '\n';
-  write_text_atomic(path, text);
+  write_text_atomic(path, kept.text);
   return kept;
 }
 
@@ -288,7 +252,8 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
     }
     wall_offset = kept.wall_s;
     summary.best_return = kept.best_return;
-    const bool new_metrics = !fs::exists(metrics_path);
+    // A file killed before its header reached the disk is empty: it starts afresh as a missing one.
+    const bool new_metrics = !fs::exists(metrics_path) || fs::file_size(metrics_path) == 0;
     std::ofstream metrics(metrics_path, std::ios::app);
     if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
     if (new_metrics) metrics << header << '\n' << std::flush;

@@ -38,6 +38,14 @@ CemPlanner::CemPlanner(const CemConfig& config, const std::vector<double>& act_l
 
 void CemPlanner::reset() { warm_start_ = centre_.clone(); }
 
+void CemPlanner::set_warm_start(const torch::Tensor& mean) {
+  if (!mean.defined() || mean.sizes() != centre_.sizes() || !torch::isfinite(mean).all().item<bool>()) {
+    throw Error(fmt::format("CemPlanner: the warm start must be {} finite values of shape [{}, {}]", centre_.numel(),
+                            centre_.size(0), centre_.size(1)));
+  }
+  warm_start_ = mean.to(centre_.options()).clone();
+}
+
 torch::Tensor CemPlanner::truncated_normal(at::IntArrayRef shape, const torch::TensorOptions& options) {
   auto x = torch::randn(shape, options);
   for (;;) {

@@ -42,6 +42,10 @@ class CemPlanner {
   // Optimises the sequence, returns its first action [m] and keeps the rest as the next warm start.
   torch::Tensor plan(const SequenceObjective& objective);
 
+  // The mean the next plan starts from, [H, m] (checkpoints keep it mid-episode).
+  const torch::Tensor& warm_start() const { return warm_start_; }
+  // Sets it; throws cdm::Error naming a tensor of another shape or a non-finite value.
+  void set_warm_start(const torch::Tensor& mean);
   // The optimised sequence of the last plan, [H, m] (before the shift).
   const torch::Tensor& last_solution() const { return last_solution_; }
   // The best value seen by the last plan.

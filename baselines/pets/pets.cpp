@@ -193,6 +193,7 @@ void Pets::save(torch::serialize::OutputArchive& archive) const {
   archive.write("model", model);
   archive.write("model_optim", model_opt);
   archive.write("counters", torch::tensor({model_trainings_, model_transitions_}));
+  archive.write("planner_warm_start", planner_.warm_start().cpu());
 }
 
 void Pets::load(torch::serialize::InputArchive& archive) {
@@ -210,7 +211,12 @@ void Pets::load(torch::serialize::InputArchive& archive) {
   model_->eval();
   model_trainings_ = counters[0].item<int64_t>();
   model_transitions_ = counters[1].item<int64_t>();
-  planner_.reset();
+  torch::Tensor warm_start;
+  if (archive.try_read("planner_warm_start", warm_start)) {
+    planner_.set_warm_start(warm_start);
+  } else {
+    planner_.reset();  // a checkpoint from before the episode in progress was kept
+  }
 }
 
 }  // namespace cdm::baselines

@@ -35,15 +35,26 @@ void save_checkpoint(const Algorithm& algorithm, const std::string& path) {
   write_text_atomic(path, checksummed(archive_bytes(ar), kCheckpointMagic));
 }
 
+namespace {
+
+// The message of an exception raised while parsing an archive, without LibTorch's backtrace.
+std::string reason(const std::exception& e) {
+  if (const auto* c10 = dynamic_cast<const c10::Error*>(&e)) return c10->what_without_backtrace();
+  return e.what();
+}
+
+}  // namespace
+
 void load_checkpoint(Algorithm& algorithm, const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(fmt::format("checkpoint '{}' does not exist", path));
   const auto content = read_checksummed(path, kCheckpointMagic);
   torch::serialize::InputArchive ar;
   try {
     ar.load_from(content.payload.data(), content.payload.size());
-  } catch (const c10::Error& e) {
-    throw InputError(
-        fmt::format("checkpoint '{}' is corrupt or not a CDM checkpoint: {}", path, e.what_without_backtrace()));
+  } catch (const std::exception& e) {
+    // LibTorch's archive reader raises c10::Error, and std::out_of_range or std::bad_alloc for
+    // some malformed archives.
+    throw InputError(fmt::format("checkpoint '{}' is corrupt or not a CDM checkpoint: {}", path, reason(e)));
   }
   try {
     c10::IValue fp;
@@ -63,10 +74,8 @@ void load_checkpoint(Algorithm& algorithm, const std::string& path) {
     gen.set_state(torch_rng);
   } catch (const InputError&) {
     throw;
-  } catch (const c10::Error& e) {
-    throw InputError(fmt::format("checkpoint '{}' is incomplete or corrupt: {}", path, e.what_without_backtrace()));
-  } catch (const Error& e) {
-    throw InputError(fmt::format("checkpoint '{}' is incomplete or corrupt: {}", path, e.what()));
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("checkpoint '{}' is incomplete or corrupt: {}", path, reason(e)));
   }
 }
 

@@ -1,10 +1,10 @@
 #include "cdm/agents/off_policy_runner.h"
 
 #include <cmath>
-#include <cstring>
 
 #include <fmt/format.h>
 
+#include "cdm/agents/checkpoint_state.h"
 #include "cdm/agents/divergence.h"
 #include "envs/registry.h"
 
@@ -113,6 +113,9 @@ void OffPolicyRunner::save(torch::serialize::OutputArchive& archive) const {
   torch::serialize::OutputArchive replay;
   replay_.save(replay);
   archive.write("replay", replay);
+  archive.write("env", env_snapshot_tensor(*env_));
+  archive.write("obs", doubles_tensor(obs_));
+  archive.write("episode", doubles_tensor({episode_return_, finished_return_sum_, static_cast<double>(finished_episodes_)}));
 }
 
 void OffPolicyRunner::load(torch::serialize::InputArchive& archive) {
@@ -127,32 +130,22 @@ void OffPolicyRunner::load(torch::serialize::InputArchive& archive) {
   env_steps_ = counters[0].item<int64_t>();
   iteration_ = counters[1].item<int64_t>();
   rng_.set_state(rng_state);
-  // The episode in progress at the checkpoint is not stored: collection restarts with a new episode.
-  episode_return_ = finished_return_sum_ = 0.0;
-  finished_episodes_ = 0;
-  env_->reset_into(obs_.data());
-}
-
-torch::Tensor rng_state_to_tensor(const Rng::State& s) {
-  auto t = torch::zeros({6}, torch::kLong);
-  for (int i = 0; i < 4; ++i) t[i] = static_cast<int64_t>(s.s[static_cast<size_t>(i)]);
-  t[4] = s.has_spare ? 1 : 0;
-  int64_t bits = 0;
-  std::memcpy(&bits, &s.spare, sizeof bits);
-  t[5] = bits;
-  return t;
-}
-
-Rng::State rng_state_from_tensor(const torch::Tensor& t) {
-  if (!t.defined() || t.numel() != 6 || t.scalar_type() != torch::kLong) {
-    throw Error("checkpoint: malformed random-generator state");
+  torch::Tensor env, obs, episode;
+  if (archive.try_read("env", env)) {
+    archive.read("obs", obs);
+    archive.read("episode", episode);
+    restore_env_snapshot(*env_, env, "checkpoint: the environment's snapshot");
+    obs_ = doubles_from_tensor(obs, obs_.size(), "checkpoint: the current observation");
+    const auto e = doubles_from_tensor(episode, 3, "checkpoint: the episode's returns");
+    episode_return_ = e[0];
+    finished_return_sum_ = e[1];
+    finished_episodes_ = static_cast<int>(e[2]);
+  } else {
+    // A checkpoint without the episode in progress: collection restarts with a new episode.
+    episode_return_ = finished_return_sum_ = 0.0;
+    finished_episodes_ = 0;
+    env_->reset_into(obs_.data());
   }
-  Rng::State s;
-  for (int i = 0; i < 4; ++i) s.s[static_cast<size_t>(i)] = static_cast<uint64_t>(t[i].item<int64_t>());
-  s.has_spare = t[4].item<int64_t>() != 0;
-  const int64_t bits = t[5].item<int64_t>();
-  std::memcpy(&s.spare, &bits, sizeof bits);
-  return s;
 }
 
 }  // namespace cdm::agents

@@ -82,7 +82,9 @@ class OffPolicyRunner {
   // The run's stream for the algorithm's own draws (batch indices, rollout start states).
   Rng& rng() { return rng_; }
 
-  // Counters, random stream and replay buffer. After load() a new episode starts.
+  // Counters, random stream, replay buffer and the episode in progress (the environment's snapshot,
+  // the current observation, the returns so far): collection after load() goes on as it would have.
+  // A checkpoint without the episode (written before it was stored) starts a new one.
   void save(torch::serialize::OutputArchive& archive) const;
   void load(torch::serialize::InputArchive& archive);
 
@@ -98,9 +100,5 @@ class OffPolicyRunner {
   int finished_episodes_ = 0;
   int64_t env_steps_ = 0, iteration_ = 0;
 };
-
-// Random-generator state <-> a [6] int64 tensor, for checkpoints.
-torch::Tensor rng_state_to_tensor(const Rng::State& s);
-Rng::State rng_state_from_tensor(const torch::Tensor& t);
 
 }  // namespace cdm::agents

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "cdm/agents/checkpoint_state.h"
 #include "cdm/agents/divergence.h"
 #include "cdm/agents/evaluation.h"
 #include "cdm/core/random.h"
@@ -208,6 +209,12 @@ void OnPolicyRunner::save(torch::serialize::OutputArchive& archive) const {
   return_norm_.save(return_norm);
   archive.write("obs_norm", obs_norm);
   archive.write("return_norm", return_norm);
+  for (size_t i = 0; i < envs_.size(); ++i) archive.write(fmt::format("env{}", i), env_snapshot_tensor(*envs_[i]));
+  archive.write("obs", doubles_tensor(obs_));
+  archive.write("episode_return", doubles_tensor(episode_return_));
+  archive.write("episode_cost", doubles_tensor(episode_cost_));
+  archive.write("discounted_return", doubles_tensor(discounted_return_));
+  archive.write("finished", doubles_tensor({finished_return_sum_, finished_cost_sum_, static_cast<double>(finished_episodes_)}));
 }
 
 void OnPolicyRunner::load(torch::serialize::InputArchive& archive) {
@@ -221,9 +228,38 @@ void OnPolicyRunner::load(torch::serialize::InputArchive& archive) {
   return_norm_.load(return_norm);
   env_steps_ = counters[0].item<int64_t>();
   iteration_ = counters[1].item<int64_t>();
-  finished_return_sum_ = finished_cost_sum_ = 0.0;
-  finished_episodes_ = 0;
-  reset_episodes();
+  torch::Tensor env0;
+  if (!archive.try_read("env0", env0)) {
+    // A checkpoint without the episodes in progress: every environment starts a new one.
+    finished_return_sum_ = finished_cost_sum_ = 0.0;
+    finished_episodes_ = 0;
+    reset_episodes();
+    return;
+  }
+  const size_t N = envs_.size();
+  for (size_t i = 0; i < N; ++i) {
+    torch::Tensor env;
+    if (i == 0) {
+      env = env0;
+    } else if (!archive.try_read(fmt::format("env{}", i), env)) {
+      throw Error(fmt::format("checkpoint: holds fewer environments than schedule.num_envs ({})", N));
+    }
+    restore_env_snapshot(*envs_[i], env, fmt::format("checkpoint: the snapshot of environment {}", i));
+  }
+  torch::Tensor obs, ret, cost, disc, finished;
+  archive.read("obs", obs);
+  archive.read("episode_return", ret);
+  archive.read("episode_cost", cost);
+  archive.read("discounted_return", disc);
+  archive.read("finished", finished);
+  obs_ = doubles_from_tensor(obs, obs_.size(), "checkpoint: the current observations");
+  episode_return_ = doubles_from_tensor(ret, N, "checkpoint: the episodes' returns");
+  episode_cost_ = doubles_from_tensor(cost, N, "checkpoint: the episodes' costs");
+  discounted_return_ = doubles_from_tensor(disc, N, "checkpoint: the episodes' discounted returns");
+  const auto f = doubles_from_tensor(finished, 3, "checkpoint: the finished episodes' sums");
+  finished_return_sum_ = f[0];
+  finished_cost_sum_ = f[1];
+  finished_episodes_ = static_cast<int>(f[2]);
 }
 
 }  // namespace cdm::agents

@@ -88,7 +88,9 @@ class OnPolicyRunner {
   torch::Device device() const { return device_; }
   const data::RunningNormalizer& obs_normalizer() const { return obs_norm_; }
 
-  // Counters and normalisers. After load() every environment starts a new episode.
+  // Counters, normalisers and the episodes in progress (each environment's snapshot, the current
+  // observations, the returns and costs so far): collection after load() goes on as it would have.
+  // A checkpoint without the episodes (written before they were stored) starts new ones.
   void save(torch::serialize::OutputArchive& archive) const;
   void load(torch::serialize::InputArchive& archive);
 

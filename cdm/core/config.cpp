@@ -148,8 +148,12 @@ class Loader : public Visitor {
     s.visit(lister);
     std::vector<std::pair<std::string, int>> seen;  // key, line
     for (const auto& kv : node) {
-      const std::string key = kv.first.as<std::string>();
       const int line = kv.first.Mark().line + 1;
+      if (!kv.first.IsScalar()) {
+        throw ConfigError(fmt::format("{}: line {}: a config key must be a name{}, got '{}'", where, line,
+                                      prefix.empty() ? "" : " in section '" + prefix + "'", describe_node(kv.first)));
+      }
+      const std::string key = kv.first.Scalar();
       for (const auto& [other, other_line] : seen) {
         if (other == key) {
           throw ConfigError(fmt::format("{}: config key '{}' appears twice, on lines {} and {}", where,

@@ -1,5 +1,6 @@
 // `cdm train`: train a registered algorithm into a run directory.
 
+#include <filesystem>
 #include <ostream>
 
 #include <CLI/CLI.hpp>
@@ -69,8 +70,18 @@ void check_resume_flags(const TrainArgs& a, const std::string& dir) {
 int run_train(const TrainArgs& a, std::ostream& out) {
   std::string dir = a.out;
   auto cfg = make_run_config("cdm");
-  if (!a.resume) {
-    if (a.env.empty()) throw ConfigError("--env is required (see `cdm envs`)");
+  if (a.resume && dir.empty()) throw ConfigError("--resume needs --out DIR, the run directory to continue");
+  // A directory without config.yaml holds no run yet (none was started, or its process was killed
+  // before writing it): with --resume and the run's flags it starts as `train` would, so that a
+  // preemptible job can run the same command at every start.
+  const bool started = a.resume && std::filesystem::exists(std::filesystem::path(dir) / "config.yaml");
+  if (!started) {
+    if (a.env.empty()) {
+      throw ConfigError(a.resume ? fmt::format("--resume: '{}' holds no run yet (no config.yaml); give the run's "
+                                               "flags (--env at least) to start it",
+                                               dir)
+                                 : std::string("--env is required (see `cdm envs`)"));
+    }
     cfg = resolve_config({a.algo, a.env, a.preset, a.config_file, a.sets});
     if (a.steps > 0) cfg.steps = a.steps;
     if (a.seed >= 0) cfg.seed = a.seed;
@@ -79,13 +90,12 @@ int run_train(const TrainArgs& a, std::ostream& out) {
     config::validate_all(cfg);
     if (dir.empty()) dir = fmt::format("runs/{}-{}-s{}", cfg.env.name, cfg.algo, cfg.seed);
   } else {
-    if (dir.empty()) throw ConfigError("--resume needs --out DIR, the run directory to continue");
     check_resume_flags(a, dir);
     cfg.steps = a.steps;
   }
   RunOptions opts;
   opts.out_dir = dir;
-  opts.resume = a.resume;
+  opts.resume = started;
   opts.preset = a.preset;
   const auto s = train_run(cfg, opts);
   out << fmt::format("final evaluation: {:.2f} ± {:.2f} (best {:.2f}) after {} env steps, {:.1f} s\n", s.final_return,
@@ -110,7 +120,9 @@ void add_train_command(CLI::App& app, Action& action) {
   cmd->add_option("--device", args->device, "auto | cpu | cuda[:N]");
   cmd->add_option("--threads", args->threads, "LibTorch intra-op threads")->check(CLI::Range(1, 256));
   cmd->add_option("--out", args->out, "Run directory (default runs/<env>-<algo>-s<seed>)");
-  cmd->add_flag("--resume", args->resume, "Continue the run in --out from its latest checkpoint");
+  cmd->add_flag("--resume", args->resume,
+                "Continue the run in --out from its latest checkpoint (a directory holding no run yet: start it "
+                "from the flags)");
   cmd->callback([args, &action] { action = [args](std::ostream& out) { return run_train(*args, out); }; });
 }
 

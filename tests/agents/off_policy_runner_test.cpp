@@ -44,6 +44,8 @@ class Countdown : public envs::Env {
   }
   torch::Tensor terminated(const torch::Tensor& n) const override { return n.select(1, 0) >= 3; }
   int elapsed_steps() const override { return t_; }
+  void snapshot(ByteWriter& out) const override { out.put(t_); }
+  void restore(ByteReader& in) override { t_ = in.get<int>(); }
 
  private:
   envs::EnvSpec spec_;

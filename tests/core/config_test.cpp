@@ -132,6 +132,17 @@ TEST(Config, ARepeatedKeyIsAnErrorNamingTheKeyAndBothLines) {
   EXPECT_THAT(error_of([&] { load_file(c, top); }), HasSubstr("'steps' appears twice, on lines 1 and 2"));
 }
 
+// Found by fuzz/config_fuzz.cpp: a key that is a sequence or a mapping escaped as yaml-cpp's
+// bad-conversion exception and terminated the program.
+TEST(Config, AKeyThatIsNotANameIsAConfigError) {
+  cdm::testing::TempDir dir;
+  Outer c;
+  const auto seq = dir.write("seq.yaml", "[]:\n");
+  EXPECT_THAT(error_of([&] { load_file(c, seq); }), HasSubstr(seq + ": line 1: a config key must be a name"));
+  const auto nested = dir.write("nested.yaml", "steps: 5\ninner:\n  {a: 1}: 2\n");
+  EXPECT_THAT(error_of([&] { load_file(c, nested); }), HasSubstr("line 3: a config key must be a name in section 'inner'"));
+}
+
 TEST(Config, ValuesListEveryFieldWithItsValue) {
   Outer c;
   c.inner.alpha = 0.5;

@@ -43,6 +43,8 @@ class Unconstrained : public Env {
   }
   torch::Tensor terminated(const torch::Tensor& o) const override { return torch::zeros({o.size(0)}, torch::kBool); }
   int elapsed_steps() const override { return 0; }
+  void snapshot(ByteWriter&) const override {}
+  void restore(ByteReader&) override {}
 
  private:
   EnvSpec spec_{"unconstrained", 1, 1, 1, {-1}, {1}, 10, 0.1};

@@ -18,6 +18,7 @@
 #include "experiments/algorithms.h"
 #include "experiments/run.h"
 #include "tests/support/error_of.h"
+#include "tests/support/metrics_rows.h"
 #include "tests/support/run_cli.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/tiny_config.h"
@@ -488,4 +489,82 @@ TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
   EXPECT_EQ(s.env_steps, 3000);
   EXPECT_EQ(read_rows(dir / "metrics.csv").size(), 30u);
   EXPECT_EQ(nlohmann::json::parse(read_file(dir / "summary.json"))["status"], "finished");
+}
+
+namespace {
+
+struct ResumeCase {
+  std::string algo, env;
+};
+
+class ExactResume : public ::testing::TestWithParam<ResumeCase> {};
+
+}  // namespace
+
+TEST_P(ExactResume, AStoppedAndResumedRunEqualsTheUninterruptedOne) {
+  const auto& p = GetParam();
+  cdm::testing::TempDir tmp;
+  auto cfg = test::tiny_config(p.env, p.algo);
+  cfg.steps = 500;  // iterations of 100 steps end mid-episode
+  const auto whole = experiments::train_run(cfg, quiet_options(tmp.path() / "whole"));
+
+  const auto dir = tmp.path() / "stopped";
+  std::atomic<bool> done{false};
+  std::thread stopper([&] {
+    while (!done) {
+      std::ifstream in(dir / "metrics.csv");
+      std::string header, row;
+      if (std::getline(in, header) && std::getline(in, row) && !row.empty()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    experiments::request_stop(SIGTERM);
+  });
+  bool interrupted = false;
+  try {
+    experiments::train_run(cfg, quiet_options(dir));
+  } catch (const experiments::InterruptedError&) {
+    interrupted = true;
+  }
+  done = true;
+  stopper.join();
+  ASSERT_TRUE(interrupted) << "the run ended before the stop request";
+  auto o = quiet_options(dir);
+  o.resume = true;
+  auto request = experiments::make_run_config(p.algo);
+  request.steps = 0;
+  const auto resumed = experiments::train_run(request, o);
+  EXPECT_EQ(cdm::testing::metrics_without_timings(dir / "metrics.csv"),
+            cdm::testing::metrics_without_timings(tmp.path() / "whole" / "metrics.csv"));
+  EXPECT_EQ(resumed.final_return, whole.final_return);
+  EXPECT_EQ(resumed.env_steps, whole.env_steps);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Algorithms, ExactResume,
+    ::testing::Values(ResumeCase{"cdm", "pendulum"}, ResumeCase{"sac", "pendulum"}, ResumeCase{"sac", "reacher"},
+                      ResumeCase{"sac", "half_cheetah"}, ResumeCase{"td3", "walker2d"}, ResumeCase{"mbpo", "pendulum"},
+                      ResumeCase{"pets", "pendulum"}, ResumeCase{"ppo", "cartpole_continuous"},
+                      ResumeCase{"cpo", "pendulum"}, ResumeCase{"learned_ccm", "pendulum"}),
+    [](const ::testing::TestParamInfo<ResumeCase>& info) { return info.param.algo + "_" + info.param.env; });
+
+TEST(Cli, ResumeOfADirectoryWithoutARunStartsItFromTheFlags) {
+  cdm::testing::TempDir tmp;
+  const auto dir = (tmp.path() / "job").string();
+  const auto bare = cdm::testing::run_cli({"train", "--resume", "--out", dir});
+  EXPECT_EQ(bare.code, 1);
+  EXPECT_THAT(bare.err, HasSubstr("holds no run yet (no config.yaml); give the run's flags"));
+  // The command a preemptible job runs at every start: the first starts the run, the next ones
+  // resume it (here: find it finished).
+  const std::vector<std::string> job{"train", "--resume", "--out", dir, "--env", "pendulum", "--steps", "400",
+                                     "--seed", "3", "--set", "schedule.warmup_steps=300", "--set",
+                                     "schedule.iteration_steps=200", "--set", "schedule.updates_per_step=1", "--set",
+                                     "schedule.model_updates=3", "--set", "schedule.metric_updates=3", "--set",
+                                     "schedule.rollout_batch=50", "--set", "eval.episodes=1", "--set",
+                                     "sac.hidden_width=16", "--set", "model.hidden=16", "--set", "metric.hidden=8"};
+  const auto first = cdm::testing::run_cli(job);
+  ASSERT_EQ(first.code, 0) << first.err;
+  const auto again = cdm::testing::run_cli(job);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_THAT(again.out, HasSubstr("after 400 env steps"));
+  EXPECT_EQ(read_rows(fs::path(dir) / "metrics.csv").size(), 2u);
 }

@@ -54,3 +54,20 @@ torch::Tensor PointMass::reward(const torch::Tensor& obs, const torch::Tensor& a
 torch::Tensor PointMass::terminated(const torch::Tensor& next_obs) const {
   return next_obs.select(1, 0).abs() > kBound;
 }
+
+void PointMass::snapshot(cdm::ByteWriter& out) const {
+  out.put(x_);
+  out.put(v_);
+  out.put(steps_);
+  out.put(rng_);
+}
+
+void PointMass::restore(cdm::ByteReader& in) {
+  const double x = in.get<double>(), v = in.get<double>();
+  const int steps = in.get<int>();
+  cdm::envs::check_state(spec_.name, {x, v}, 2);
+  in.get(rng_);
+  x_ = x;
+  v_ = v;
+  steps_ = steps;
+}

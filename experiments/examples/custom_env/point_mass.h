@@ -7,7 +7,8 @@
 // v ~ U(−0.5, 0.5) (scaled by env.reset_noise).
 //
 // Model-based algorithms score model rollouts with reward() and terminated(), which must agree
-// with step_into(); they are written on batches of tensors.
+// with step_into(); they are written on batches of tensors. Checkpoints hold the environment
+// mid-episode through snapshot() and restore(): everything that decides its next steps.
 
 #include "cdm/core/random.h"
 #include "envs/env.h"
@@ -27,6 +28,8 @@ class PointMass : public cdm::envs::Env {
                        const torch::Tensor& next_obs) const override;
   torch::Tensor terminated(const torch::Tensor& next_obs) const override;
   int elapsed_steps() const override { return steps_; }
+  void snapshot(cdm::ByteWriter& out) const override;
+  void restore(cdm::ByteReader& in) override;
 
  private:
   cdm::envs::EnvSpec spec_;

@@ -1,0 +1,3 @@
+algo: cdm
+schedule:
+  iteration_steps: 10000

@@ -1,0 +1,3 @@
+eval:
+  every: 2
+  every: 3
