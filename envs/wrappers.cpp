@@ -116,14 +116,4 @@ void TimeLimit::restore(ByteReader& in) {
   steps_ = in.get<int>();
 }
 
-void ObservationNoise::snapshot(ByteWriter& out) const {
-  inner_->snapshot(out);
-  out.put(rng_);
-}
-
-void ObservationNoise::restore(ByteReader& in) {
-  inner_->restore(in);
-  in.get(rng_);
-}
-
 }  // namespace cdm::envs

@@ -63,7 +63,9 @@ class CostSignal : public EnvWrapper {
 
 // Adds N(0, std_i²) to dimension i of every observation (reset, step, observe), drawn from a
 // stream of its own seeded through seed(); the physical state, rewards and terminations are the
-// inner environment's.
+// inner environment's. Its stream is not part of snapshot(): observation noise is set for evaluations
+// only (`cdm eval --obs-noise`, a fresh environment), so that a checkpoint of a training run loads
+// into the evaluation's algorithm with or without it.
 class ObservationNoise : public EnvWrapper {
  public:
   ObservationNoise(std::unique_ptr<Env> inner, std::vector<double> std);
@@ -71,8 +73,6 @@ class ObservationNoise : public EnvWrapper {
   void reset_into(double* obs) override;
   StepInfo step_into(const double* action, double* obs) override;
   void observe(double* obs) const override;
-  void snapshot(ByteWriter& out) const override;
-  void restore(ByteReader& in) override;
   using Env::reset;
   using Env::step;
 

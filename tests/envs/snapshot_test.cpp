@@ -43,7 +43,6 @@ TEST_P(EnvSnapshot, ARestoredEnvironmentStepsAsTheOriginal) {
   EnvOptions options;
   options.name = GetParam();
   options.max_episode_steps = 60;  // several resets inside the traces
-  options.observation_noise.assign(static_cast<size_t>(make_env(options)->spec().obs_dim), 0.01);
   auto original = make_env(options);
   original->seed(7);
   original->reset();
