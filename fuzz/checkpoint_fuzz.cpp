@@ -23,7 +23,6 @@
 #include "cdm/core/atomic_file.h"
 #include "cdm/core/checksummed_file.h"
 #include "cdm/core/error.h"
-#include "cdm/core/logging.h"
 #include "experiments/algorithms.h"
 #include "fuzz/fuzz_target.h"
 
@@ -51,7 +50,7 @@ struct Fixture {
   std::unique_ptr<cdm::agents::Algorithm> algorithm;
   std::string payload;  // the archive inside the checkpoint's frame
   Fixture() {
-    cdm::init_logging("off");
+    silence_logging();
     auto c = cdm::experiments::make_run_config("sac");
     c.steps = 300;
     c.device = "cpu";

@@ -10,16 +10,11 @@
 
 #include "cdm/core/config.h"
 #include "cdm/core/error.h"
-#include "cdm/core/logging.h"
 #include "experiments/algorithms.h"
 #include "fuzz/fuzz_target.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const bool quiet = [] {
-    cdm::init_logging("off");
-    return true;
-  }();
-  (void)quiet;
+  silence_logging();
   const std::string text(reinterpret_cast<const char*>(data), size);
   const auto split = text.find("\n--set\n");
   const std::string yaml = text.substr(0, split);

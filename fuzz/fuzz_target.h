@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "cdm/core/logging.h"
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
 
 // Aborts with a message when an invariant of the code under test fails.
@@ -21,3 +23,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
       std::abort();                                                                \
     }                                                                              \
   } while (0)
+
+// Turns CDM's log off, once per process (targets run millions of inputs).
+inline void silence_logging() {
+  static const bool done = (cdm::init_logging("off"), true);
+  (void)done;
+}

@@ -446,23 +446,20 @@ TEST(TrainRun, LogAndSummaryFollowTheRun) {
   EXPECT_THAT(failed["error"].get<std::string>(), HasSubstr("is not the metrics file"));
 }
 
-TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
-  cdm::testing::TempDir tmp;
-  const auto dir = tmp.path() / "run";
-  auto o = quiet_options(dir);
-  auto cfg = test::tiny_config();
-  cfg.steps = 3000;
-  cfg.eval.checkpoint_every = 100;  // no checkpoint but the one the signal asks for
+// Trains `cfg` into `o.out_dir`, asking the run to stop as `signal` would once its first evaluation
+// row is written (as Ctrl-C or a cluster's preemption); the InterruptedError's message, or "" when
+// the run ended first.
+std::string train_until_stopped(const agents::RunConfig& cfg, const experiments::RunOptions& o, int signal) {
+  const fs::path dir = o.out_dir;
   std::atomic<bool> done{false};
   std::thread stopper([&] {
-    // Once the first evaluation row is written, as SIGINT from the keyboard would.
     while (!done) {
       std::ifstream in(dir / "metrics.csv");
       std::string header, row;
       if (std::getline(in, header) && std::getline(in, row) && !row.empty()) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    experiments::request_stop(SIGINT);
+    experiments::request_stop(signal);
   });
   std::string message;
   try {
@@ -472,6 +469,17 @@ TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
   }
   done = true;
   stopper.join();
+  return message;
+}
+
+TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
+  cdm::testing::TempDir tmp;
+  const auto dir = tmp.path() / "run";
+  auto o = quiet_options(dir);
+  auto cfg = test::tiny_config();
+  cfg.steps = 3000;
+  cfg.eval.checkpoint_every = 100;  // no checkpoint but the one the signal asks for
+  const std::string message = train_until_stopped(cfg, o, SIGINT);
   EXPECT_THAT(message, HasSubstr("interrupted by SIGINT"));
   EXPECT_THAT(message, HasSubstr("cdm train --resume --out " + dir.string()));
   ASSERT_TRUE(fs::exists(dir / "checkpoints" / "latest.pt"));
@@ -509,24 +517,7 @@ TEST_P(ExactResume, AStoppedAndResumedRunEqualsTheUninterruptedOne) {
   const auto whole = experiments::train_run(cfg, quiet_options(tmp.path() / "whole"));
 
   const auto dir = tmp.path() / "stopped";
-  std::atomic<bool> done{false};
-  std::thread stopper([&] {
-    while (!done) {
-      std::ifstream in(dir / "metrics.csv");
-      std::string header, row;
-      if (std::getline(in, header) && std::getline(in, row) && !row.empty()) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    experiments::request_stop(SIGTERM);
-  });
-  bool interrupted = false;
-  try {
-    experiments::train_run(cfg, quiet_options(dir));
-  } catch (const experiments::InterruptedError&) {
-    interrupted = true;
-  }
-  done = true;
-  stopper.join();
+  const bool interrupted = !train_until_stopped(cfg, quiet_options(dir), SIGTERM).empty();
   ASSERT_TRUE(interrupted) << "the run ended before the stop request";
   auto o = quiet_options(dir);
   o.resume = true;
