@@ -61,8 +61,9 @@ bench: build
 # The sanitizer build (clang, AddressSanitizer + UndefinedBehaviorSanitizer, libFuzzer's coverage
 # hooks) in build-asan/: `make test-asan` runs the fast suite in it (without the install and bench
 # tests, which build or time the Release tree, and the Learning.* smoke threshold, set on the GCC
-# Release build's numerics: clang's build scores -891 against its -800 there, in 11 minutes), `make fuzz` runs each fuzz target for FUZZ_TIME
-# seconds or FUZZ_RUNS inputs, whichever comes first, writing new inputs to build-asan/fuzz/work/.
+# Release build's numerics: clang's build scores -891 against its -800 there, in 11 minutes).
+# `make fuzz` runs each fuzz target for FUZZ_TIME seconds or FUZZ_RUNS inputs, whichever comes
+# first, writing new inputs to build-asan/fuzz/work/.
 # LibTorch's own reports are suppressed by the files in cmake/sanitizers/ (nothing of ours is).
 ASAN_BUILD ?= build-asan
 FUZZ_TIME ?= 600

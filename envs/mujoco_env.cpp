@@ -246,11 +246,31 @@ void MujocoEnv::restore(ByteReader& in) {
   in.get_raw(buffer.data(), buffer.size());
   const auto steps = in.get<int>();
   const bool faulted = in.get<uint8_t>() != 0;
+  mjData saved_header;
+  std::memcpy(static_cast<void*>(&saved_header), info.data(), info.size());
+  const mjModel* m = model_.get();
+  // Between steps MuJoCo's stack is empty and the counts lie within the model's buffers; a record
+  // that says otherwise would make the next step write outside them.
+  if (saved_header.pstack != 0 || saved_header.ncon < 0 || saved_header.ncon > m->nconmax ||
+      saved_header.nefc < 0 || saved_header.nefc > m->njmax || saved_header.ne < 0 || saved_header.nf < 0 ||
+      saved_header.ne + saved_header.nf > saved_header.nefc) {
+    throw Error(fmt::format("{}: its MuJoCo data holds impossible counts (stack {}, {} contacts, {} constraints)",
+                            in.what(), saved_header.pstack, saved_header.ncon, saved_header.nefc));
+  }
   in.get(rng_);
   std::memcpy(static_cast<void*>(d), info.data(), info.size());
   std::memcpy(d->buffer, buffer.data(), buffer.size());
+  for (int i = 0; i < mjNWARNING; ++i) d->warning[i] = mjWarningStat{0, 0};
   steps_ = steps;
   faulted_ = faulted;
+  if (!faulted_) {
+    try {
+      check_state(spec_.name, state(), static_cast<size_t>(m->nq + m->nv));
+    } catch (const InputError& e) {
+      faulted_ = true;  // stepped only after a reset or set_state()
+      throw Error(fmt::format("{}: {}", in.what(), e.what()));
+    }
+  }
 }
 
 void MujocoEnv::do_simulation(const double* action) {

@@ -35,6 +35,9 @@ KeptMetrics keep_metrics_through(std::istream& in, const std::string& header, in
   kept.text = line + '\n';
   for (int64_t number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
+    // A last line without its newline is a row whose write was cut off (the process was killed):
+    // its checkpoint was never written, so it is dropped like any later row.
+    if (in.eof()) break;
     std::stringstream ss(line);
     std::string it, steps, wall, ret;
     std::getline(ss, it, ',');

@@ -17,7 +17,7 @@ struct KeptMetrics {
 };
 
 // Reads a metrics file from `in`: its first line must be `header`; keeps it and the rows of
-// iterations ≤ `iteration`, drops blank lines. A row whose iteration is not an integer, whose wall
+// iterations ≤ `iteration`, drops blank lines and a last line cut off before its newline. A row whose iteration is not an integer, whose wall
 // time is not a finite number or whose evaluation return is neither empty nor a number throws
 // cdm::InputError naming `source` and the line; so does a header that differs.
 KeptMetrics keep_metrics_through(std::istream& in, const std::string& header, int64_t iteration,

@@ -120,7 +120,7 @@ torch::Tensor edited(const torch::Tensor& t, const Edit& e) {
     default: {  // another shape
       std::vector<int64_t> shape;
       for (int i = 0; i < e.a % 4; ++i) shape.push_back((i == 0 ? e.b : e.c) % 9);
-      return torch::zeros(shape, t.options()).fill_(kSpecial[(e.b + e.c) % 10] == kSpecial[(e.b + e.c) % 10] ? 1 : 0);
+      return torch::ones(shape, t.options());
     }
   }
 }

@@ -1,5 +1,6 @@
 #include "cdm/agents/checkpoint_state.h"
 
+#include <cmath>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -59,6 +60,13 @@ std::vector<double> doubles_from_tensor(const torch::Tensor& t, size_t expected,
   const auto c = t.contiguous();
   const auto* p = c.data_ptr<double>();
   return {p, p + expected};
+}
+
+int count_from_double(double value, const std::string& what) {
+  if (!(value >= 0.0 && value < 2147483648.0) || value != std::floor(value)) {
+    throw Error(fmt::format("{}: {} is not a count", what, value));
+  }
+  return static_cast<int>(value);
 }
 
 }  // namespace cdm::agents

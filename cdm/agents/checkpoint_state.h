@@ -23,5 +23,8 @@ void restore_env_snapshot(envs::Env& env, const torch::Tensor& snapshot, const s
 // Doubles <-> a float64 tensor of them; a tensor of another length throws cdm::Error naming `what`.
 torch::Tensor doubles_tensor(const std::vector<double>& values);
 std::vector<double> doubles_from_tensor(const torch::Tensor& t, size_t expected, const std::string& what);
+// A count stored among such doubles; one that is not a whole number in [0, 2^31) throws cdm::Error
+// naming `what`.
+int count_from_double(double value, const std::string& what);
 
 }  // namespace cdm::agents

@@ -139,7 +139,7 @@ void OffPolicyRunner::load(torch::serialize::InputArchive& archive) {
     const auto e = doubles_from_tensor(episode, 3, "checkpoint: the episode's returns");
     episode_return_ = e[0];
     finished_return_sum_ = e[1];
-    finished_episodes_ = static_cast<int>(e[2]);
+    finished_episodes_ = count_from_double(e[2], "checkpoint: the finished episodes");
   } else {
     // A checkpoint without the episode in progress: collection restarts with a new episode.
     episode_return_ = finished_return_sum_ = 0.0;

@@ -259,7 +259,7 @@ void OnPolicyRunner::load(torch::serialize::InputArchive& archive) {
   const auto f = doubles_from_tensor(finished, 3, "checkpoint: the finished episodes' sums");
   finished_return_sum_ = f[0];
   finished_cost_sum_ = f[1];
-  finished_episodes_ = static_cast<int>(f[2]);
+  finished_episodes_ = count_from_double(f[2], "checkpoint: the finished episodes");
 }
 
 }  // namespace cdm::agents

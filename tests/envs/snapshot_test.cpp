@@ -1,10 +1,15 @@
 // Env::snapshot/restore: an environment restored mid-episode steps exactly as the original does.
 
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "cdm/core/error.h"
 #include "cdm/core/random.h"
+#include "envs/mujoco_env.h"
 #include "envs/registry.h"
 
 namespace cdm::envs {
@@ -110,6 +115,41 @@ TEST(EnvSnapshotRecord, AnotherEnvironmentsOrADamagedRecordIsRefused) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("MuJoCo data"));
   }
+}
+
+TEST(EnvSnapshotRecord, AMujocoRecordWithImpossibleCountsOrStateIsRefused) {
+  auto env = make_env("walker2d");
+  env->reset(2);
+  const auto good = snapshot_bytes(*env);
+  // name length, name, header size and buffer size (8 bytes each), then mjData's info header.
+  const size_t header_at = sizeof(uint32_t) + std::string("walker2d").size() + 16;
+  auto poke = [&](size_t offset, int value) {
+    auto b = good;
+    std::memcpy(b.data() + header_at + offset, &value, sizeof value);
+    return b;
+  };
+  for (const auto& [offset, value] : {std::pair<size_t, int>{offsetof(mjData, pstack), -8},
+                                      {offsetof(mjData, ncon), 1 << 30}, {offsetof(mjData, nefc), -1}}) {
+    try {
+      restore_bytes(*env, poke(offset, value), "snapshot");
+      FAIL() << "a record with a count of " << value << " at offset " << offset << " was restored";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("impossible counts"));
+    }
+  }
+  // A NaN position in the buffer (qpos comes first in it).
+  auto nan_qpos = good;
+  const double nan = std::nan("");
+  const size_t buffer_at = header_at + offsetof(mjData, buffer);
+  const auto* mj = find_mujoco_env(*env);
+  ASSERT_NE(mj, nullptr);
+  const auto qpos_at = buffer_at + static_cast<size_t>(reinterpret_cast<const uint8_t*>(mj->data()->qpos) -
+                                                       static_cast<const uint8_t*>(mj->data()->buffer));
+  std::memcpy(nan_qpos.data() + qpos_at, &nan, sizeof nan);
+  EXPECT_THAT([&] { restore_bytes(*env, nan_qpos, "snapshot"); }, ::testing::ThrowsMessage<Error>(HasSubstr("not finite")));
+  // The good record still restores afterwards.
+  restore_bytes(*env, good, "snapshot");
+  EXPECT_NO_THROW(env->step(std::vector<double>(6, 0.1)));
 }
 
 }  // namespace
