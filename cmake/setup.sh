@@ -9,7 +9,7 @@ packages=(
   libtorch-dev libmujoco-dev libqhull-dev libeigen3-dev
   libfmt-dev libspdlog-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libopenblas0-pthread libjemalloc-dev gnuplot-nox zlib1g-dev
+  libopenblas0-pthread libjemalloc-dev gnuplot-nox zlib1g-dev libboost-dev
 )
 if [ "${1:-}" = "--sanitizers" ]; then
   packages+=(clang-14 libclang-rt-14-dev)

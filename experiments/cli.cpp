@@ -32,6 +32,8 @@ int cdm_main(int argc, const char* const* argv, std::ostream& out, std::ostream&
   add_certify_command(app, action);
   add_config_command(app, action);
   add_algos_command(app, action);
+  add_sweep_command(app, action);
+  add_report_command(app, action);
   add_bench_report_command(app, action);
 
   try {

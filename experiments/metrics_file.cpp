@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 #include <vector>
 
@@ -56,6 +57,66 @@ KeptMetrics keep_metrics_through(std::istream& in, const std::string& header, in
     kept.text += line + '\n';
   }
   return kept;
+}
+
+int Metrics::column_index(const std::string& name) const {
+  const auto it = std::find(columns.begin(), columns.end(), name);
+  return it == columns.end() ? -1 : static_cast<int>(it - columns.begin());
+}
+
+std::vector<double> Metrics::column(const std::string& name) const {
+  std::vector<double> out;
+  const int c = column_index(name);
+  if (c < 0) return out;
+  out.reserve(rows.size());
+  for (const auto& r : rows) out.push_back(r[static_cast<size_t>(c)]);
+  return out;
+}
+
+namespace {
+
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  std::stringstream ss(line);
+  while (std::getline(ss, field, ',')) fields.push_back(field);
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+}  // namespace
+
+Metrics read_metrics(std::istream& in, const std::string& source) {
+  Metrics m;
+  std::string line;
+  if (!std::getline(in, line) || line.empty()) throw InputError(fmt::format("'{}' has no header line", source));
+  m.columns = split_fields(line);
+  for (int64_t number = 2; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    if (in.eof()) break;  // cut off before its newline
+    const auto fields = split_fields(line);
+    if (fields.size() != m.columns.size()) {
+      throw InputError(fmt::format("'{}' line {}: {} fields where the header has {}", source, number, fields.size(),
+                                   m.columns.size()));
+    }
+    std::vector<double> row;
+    row.reserve(fields.size());
+    for (size_t i = 0; i < fields.size(); ++i) {
+      double v = std::numeric_limits<double>::quiet_NaN();
+      if (!fields[i].empty() && !parse_whole(fields[i], v)) {
+        throw InputError(fmt::format("'{}' line {}: {} '{}' is not a number", source, number, m.columns[i], fields[i]));
+      }
+      row.push_back(v);
+    }
+    m.rows.push_back(std::move(row));
+  }
+  return m;
+}
+
+Metrics read_metrics_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("cannot read '{}'", path));
+  return read_metrics(in, path);
 }
 
 }  // namespace cdm::experiments

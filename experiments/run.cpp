@@ -25,6 +25,7 @@
 #include "cdm/core/logging.h"
 #include "cdm/core/progress.h"
 #include "cdm/core/random.h"
+#include "cdm/core/stop_signals.h"
 #include "cdm/core/version.h"
 #include "experiments/algorithms.h"
 #include "experiments/metrics_file.h"
@@ -125,55 +126,22 @@ std::string utc_now() {
   return buf;
 }
 
-// The `started` time of an earlier summary.json in the run directory (a resumed run keeps it).
-std::string earlier_start(const fs::path& summary_path) {
+// A text field of an earlier summary.json in the run directory ("" when absent): a resumed run keeps
+// its `started` time and its `preset`.
+std::string earlier_summary_field(const fs::path& summary_path, const char* field) {
   std::ifstream in(summary_path);
   if (!in) return "";
   try {
     const auto j = nlohmann::json::parse(in);
-    if (j.contains("started") && j["started"].is_string()) return j["started"].get<std::string>();
+    if (j.contains(field) && j[field].is_string()) return j[field].get<std::string>();
   } catch (const nlohmann::json::exception&) {
   }
   return "";
 }
 
-// Set by SIGINT/SIGTERM; a second SIGINT ends the process at once.
-volatile std::sig_atomic_t g_stop_signal = 0;
-
-extern "C" void on_stop_signal(int sig) {
-  if (g_stop_signal != 0 && sig == SIGINT) {
-    const char msg[] = "\nerror: interrupted again; the last checkpoint is intact\n";
-    const ssize_t ignored = ::write(2, msg, sizeof(msg) - 1);
-    (void)ignored;
-    std::_Exit(kExitInterrupted);
-  }
-  g_stop_signal = sig;
-}
-
-// Installs on_stop_signal for SIGINT and SIGTERM for its lifetime.
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop_signal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  int caught() const { return g_stop_signal; }
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
-
 }  // namespace
 
-void request_stop(int signal) { g_stop_signal = signal; }
+void request_stop(int signal) { StopSignals::request(signal); }
 
 RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   if (o.out_dir.empty()) throw ConfigError("no run directory given");
@@ -216,7 +184,8 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
   if (!o.resume && has_checkpoint) throw already();
   const bool resume = o.resume && has_checkpoint;
   const fs::path summary_path = dir / "summary.json";
-  const std::string started = resume ? earlier_start(summary_path) : "";
+  const std::string started = resume ? earlier_summary_field(summary_path, "started") : "";
+  const std::string earlier_preset = resume ? earlier_summary_field(summary_path, "preset") : "";
   if (!resume) {
     std::error_code ec;
     fs::remove(metrics_path, ec);
@@ -231,7 +200,9 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
                     o.progress ? 10.0 : 1e9);
   RunSummary summary;
   double wall_offset = 0.0;
-  const std::string preset = o.preset.empty() ? default_preset(config.algo) : o.preset;
+  const std::string preset = !o.preset.empty()       ? o.preset
+                             : !earlier_preset.empty() ? earlier_preset
+                                                       : default_preset(config.algo);
   SummaryFile summary_file{summary_path.string(), started.empty() ? utc_now() : started, preset};
   const auto write_summary = [&](const std::string& status, const std::string& error) {
     summary.env_steps = agent.env_steps();
@@ -262,7 +233,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
                  config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
     spdlog::info("allocator: {}; BLAS kernel: {}", runtime_settings().allocator,
                  runtime_settings().blas_kernel.empty() ? "not OpenBLAS" : runtime_settings().blas_kernel);
-    StopSignals signals;
+    StopSignals signals(true, kExitInterrupted, "\nerror: interrupted again; the last checkpoint is intact\n");
     int evaluations = 0;
     bool evaluated_last = false;
     std::string status;

@@ -31,3 +31,9 @@ set_tests_properties(cli.envs PROPERTIES LABELS "fast" PASS_REGULAR_EXPRESSION "
 add_test(NAME install.custom_env
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/examples/custom_env_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install.custom_env PROPERTIES LABELS "fast" TIMEOUT 900)
+
+# `cdm sweep --backend slurm` on a single-node Slurm cluster started for the test (installs
+# slurm-wlm and munge when missing; skipped where the daemons cannot start).
+add_test(NAME slurm.sweep
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/slurm_sweep_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm.sweep PROPERTIES LABELS "fast" TIMEOUT 900 SKIP_RETURN_CODE 77)

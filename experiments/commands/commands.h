@@ -22,5 +22,7 @@ void add_certify_command(CLI::App& app, Action& action);
 void add_config_command(CLI::App& app, Action& action);
 void add_algos_command(CLI::App& app, Action& action);
 void add_bench_report_command(CLI::App& app, Action& action);
+void add_sweep_command(CLI::App& app, Action& action);
+void add_report_command(CLI::App& app, Action& action);
 
 }  // namespace cdm::experiments

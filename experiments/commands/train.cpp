@@ -1,10 +1,12 @@
 // `cdm train`: train a registered algorithm into a run directory.
 
 #include <filesystem>
+#include <fstream>
 #include <ostream>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "cdm/core/config.h"
 #include "cdm/core/error.h"
@@ -30,13 +32,26 @@ struct TrainArgs {
   bool resume = false;
 };
 
+std::string read_summary_preset(const std::string& dir) {
+  std::ifstream in(std::filesystem::path(dir) / "summary.json");
+  if (!in) return "";
+  try {
+    const auto j = nlohmann::json::parse(in);
+    return j.contains("preset") && j["preset"].is_string() ? j["preset"].get<std::string>() : "";
+  } catch (const nlohmann::json::exception&) {
+    return "";
+  }
+}
+
 // With --resume the run's own config holds: flags that would change it are refused, naming what
 // each would change.
 void check_resume_flags(const TrainArgs& a, const std::string& dir) {
-  if (!a.preset.empty()) {
-    throw ConfigError(fmt::format("--preset with --resume: the run in '{}' keeps the config it was started with "
-                                  "(its preset included); start a new run with another --out instead",
-                                  dir));
+  // The preset the run was started with (summary.json; unknown before its first checkpoint).
+  const std::string stored_preset = read_summary_preset(dir);
+  if (!a.preset.empty() && !stored_preset.empty() && a.preset != stored_preset) {
+    throw ConfigError(fmt::format("--preset {} with --resume: the run in '{}' was started with preset {} and keeps "
+                                  "it; start a new run with another --out instead",
+                                  a.preset, dir, stored_preset));
   }
   auto stored = load_run_config(dir);
   auto changed = load_run_config(dir);

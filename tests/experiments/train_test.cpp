@@ -386,14 +386,15 @@ TEST(Cli, ResumeRefusesFlagsThatWouldChangeTheRun) {
   refused({"--seed", "4"}, "seed: 3 -> 4");
   refused({"--set", "sac.lr=0.5"}, "sac.lr: 0.001 -> 0.5");
   refused({"--algo", "sac"}, "trains cdm");
-  refused({"--preset", "paper"}, "--preset with --resume");
+  refused({"--preset", "paper"}, "--preset paper with --resume: the run in '" + dir + "' was started with preset efficient");
   refused({"--steps", "200"}, "--steps 200 is below the 300 steps");
   const auto yaml = (tmp.path() / "other.yaml").string();
   write_text_atomic(yaml, "eval:\n  episodes: 7\n");
   refused({"--config", yaml}, "eval.episodes: 1 -> 7");
   EXPECT_EQ(read_file(fs::path(dir) / "config.yaml"), config_before);
   // Flags that change nothing are accepted; more steps extend the run.
-  const auto same = cdm::testing::run_cli({"train", "--resume", "--out", dir, "--env", "pendulum", "--seed", "3"});
+  const auto same = cdm::testing::run_cli(
+      {"train", "--resume", "--out", dir, "--env", "pendulum", "--seed", "3", "--preset", "efficient"});
   EXPECT_EQ(same.code, 0) << same.err;
   const auto longer = cdm::testing::run_cli({"train", "--resume", "--out", dir, "--steps", "400"});
   ASSERT_EQ(longer.code, 0) << longer.err;

@@ -1,0 +1,122 @@
+#include "experiments/report/plots.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "cdm/core/atomic_file.h"
+#include "cdm/core/error.h"
+#include "experiments/process.h"
+
+namespace fs = std::filesystem;
+
+namespace cdm::experiments::report {
+namespace {
+
+// A gnuplot single-quoted string.
+std::string q(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string number(double x) { return std::isfinite(x) ? fmt::format("{:.9g}", x) : std::string("NaN"); }
+
+std::string header(const Figure& f, int rows, int columns) {
+  const int w = columns * 640, h = rows * 420;
+  return fmt::format("set terminal pngcairo size {},{} noenhanced font ',10'\nset output {}\nset grid\n"
+                     "set datafile missing 'NaN'\n{}",
+                     w, h, q(fs::absolute(fs::path(f.path)).string()), rows * columns > 1 ? fmt::format("set multiplot layout {},{}\n", rows, columns) : "");
+}
+
+void run_gnuplot(const Figure& f, const std::string& script, const std::string& data) {
+  const fs::path png(f.path);
+  const auto base = png.parent_path() / png.stem();
+  write_text_atomic(base.string() + ".dat", data);
+  write_text_atomic(base.string() + ".gp", script);
+  std::error_code ec;
+  fs::remove(f.path, ec);  // a figure of an earlier report is not this one
+  std::string out;
+  const int code = run_shell(shell_quote(f.gnuplot) + " " + shell_quote(base.string() + ".gp"), out);
+  if (code == 127) {
+    throw InputError(fmt::format("'{}' was not found: the plots need gnuplot (apt-get install gnuplot-nox; "
+                                 "`cdm report --no-plots` writes the tables alone)",
+                                 f.gnuplot));
+  }
+  if (code != 0 || !fs::exists(f.path)) {
+    throw InputError(fmt::format("gnuplot failed on {}.gp (exit {}): {}", base.string(), code, out));
+  }
+}
+
+}  // namespace
+
+void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) {
+  columns = std::max(1, std::min(columns, static_cast<int>(panels.size())));
+  const int rows = (static_cast<int>(panels.size()) + columns - 1) / columns;
+  std::string script = header(f, rows, columns), data;
+  const std::string dat = fs::path(f.path).stem().string() + ".dat";
+  int block = 0;
+  for (const auto& panel : panels) {
+    script += fmt::format("set title {}\nset xlabel {}\nset ylabel {}\nset key below\n{}\n", q(panel.title),
+                          q(panel.xlabel), q(panel.ylabel), panel.log_y ? "set logscale y" : "unset logscale y");
+    std::string plot;
+    int colour = 1;
+    for (const auto& s : panel.series) {
+      const bool band = !s.low.empty();
+      int points = 0;
+      for (size_t i = 0; i < s.x.size(); ++i) {
+        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+        if (panel.log_y && s.y[i] <= 0) continue;
+        data += fmt::format("{} {} {} {}\n", number(s.x[i]), number(s.y[i]), band ? number(s.low[i]) : "NaN",
+                            band ? number(s.high[i]) : "NaN");
+        ++points;
+      }
+      if (points == 0) data += "NaN NaN NaN NaN\n";
+      data += "\n\n";
+      if (band && points > 0) {
+        plot += fmt::format("{}{} index {} using 1:3:4 with filledcurves fs transparent solid 0.2 noborder lc {} notitle",
+                            plot.empty() ? "" : ", ", q(dat), block, colour);
+      }
+      plot += fmt::format("{}{} index {} using 1:2 with lines lw 2 lc {} title {}", plot.empty() ? "" : ", ", q(dat),
+                          block, colour, q(s.title));
+      ++block;
+      ++colour;
+    }
+    script += plot.empty() ? "set label 1 'no data' at graph 0.5,0.5 center\nplot NaN notitle\nunset label 1\n"
+                           : "plot " + plot + "\n";
+  }
+  if (rows * columns > 1) script += "unset multiplot\n";
+  // Relative data paths: gnuplot runs with the figure's folder as its working directory.
+  script = fmt::format("cd {}\n", q(fs::absolute(fs::path(f.path)).parent_path().string())) + script;
+  run_gnuplot(f, script, data);
+}
+
+void draw_estimates(const Figure& f, const std::vector<std::string>& titles, const std::string& ylabel,
+               const std::vector<std::vector<Estimate>>& bars, int columns) {
+  columns = std::max(1, std::min(columns, static_cast<int>(titles.size())));
+  const int rows = (static_cast<int>(titles.size()) + columns - 1) / columns;
+  std::string script = header(f, rows, columns), data;
+  const std::string dat = fs::path(f.path).stem().string() + ".dat";
+  script += "set xtics rotate by -30 left\nunset key\n";
+  for (size_t p = 0; p < titles.size(); ++p) {
+    for (size_t i = 0; i < bars[p].size(); ++i) {
+      const auto& b = bars[p][i];
+      std::string label = b.label;
+      for (auto& c : label) c = c == '"' ? '\'' : c;
+      data += fmt::format("{} {} {} {} \"{}\"\n", i, number(b.value), number(b.low), number(b.high), label);
+    }
+    if (bars[p].empty()) data += "0 NaN NaN NaN \"none\"\n";
+    data += "\n\n";
+    script += fmt::format("set title {}\nset ylabel {}\nset xrange [-0.7:{}]\n", q(titles[p]), q(ylabel),
+                          static_cast<double>(std::max<size_t>(bars[p].size(), 1)) - 0.3);
+    // Points with their interval rather than bars: returns may be negative, and a bar's base at 0
+    // would mean nothing.
+    script += fmt::format("plot {} index {} using 1:2:3:4:xtic(5) with yerrorbars lc 1 lw 2 pt 7 ps 1.5\n", q(dat), p);
+  }
+  if (rows * columns > 1) script += "unset multiplot\n";
+  script = fmt::format("cd {}\n", q(fs::absolute(fs::path(f.path)).parent_path().string())) + script;
+  run_gnuplot(f, script, data);
+}
+
+}  // namespace cdm::experiments::report
