@@ -1,6 +1,8 @@
 #include "experiments/report/plots.h"
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -20,6 +22,11 @@ std::string q(const std::string& s) {
   for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";
 }
+
+// Ten colours that tell lines apart (Tableau 10); after them the dash pattern changes.
+constexpr std::array<const char*, 10> kColours{"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+const char* colour_of(size_t i) { return kColours[i % kColours.size()]; }
 
 std::string number(double x) { return std::isfinite(x) ? fmt::format("{:.9g}", x) : std::string("NaN"); }
 
@@ -60,8 +67,25 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
   for (const auto& panel : panels) {
     script += fmt::format("set title {}\nset xlabel {}\nset ylabel {}\nset key below\n{}\n", q(panel.title),
                           q(panel.xlabel), q(panel.ylabel), panel.log_y ? "set logscale y" : "unset logscale y");
+    // The axis spans the lines, not their bands: the t-interval of two or three seeds is many times
+    // their spread and would flatten every line; a band reaching beyond the axis is cut at its edge.
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& s : panel.series) {
+      for (double y : s.y) {
+        if (std::isfinite(y) && (!panel.log_y || y > 0)) {
+          lo = std::min(lo, y);
+          hi = std::max(hi, y);
+        }
+      }
+    }
+    if (std::isfinite(lo) && hi > lo && !panel.log_y) {
+      const double margin = 0.08 * (hi - lo);
+      script += fmt::format("set yrange [{}:{}]\n", number(lo - margin), number(hi + margin));
+    } else {
+      script += "set yrange [*:*]\n";
+    }
     std::string plot;
-    int colour = 1;
+    size_t colour = 0;
     for (const auto& s : panel.series) {
       const bool band = !s.low.empty();
       int points = 0;
@@ -75,11 +99,14 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
       if (points == 0) data += "NaN NaN NaN NaN\n";
       data += "\n\n";
       if (band && points > 0) {
-        plot += fmt::format("{}{} index {} using 1:3:4 with filledcurves fs transparent solid 0.2 noborder lc {} notitle",
-                            plot.empty() ? "" : ", ", q(dat), block, colour);
+        plot += fmt::format("{}{} index {} using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb {} "
+                            "notitle",
+                            plot.empty() ? "" : ", ", q(dat), block, q(colour_of(colour)));
       }
-      plot += fmt::format("{}{} index {} using 1:2 with lines lw 2 lc {} title {}", plot.empty() ? "" : ", ", q(dat),
-                          block, colour, q(s.title));
+      // A series of one or two points (a run with one evaluation) shows them.
+      plot += fmt::format("{}{} index {} using 1:2 with {} lw 2 lc rgb {} dt {} title {}", plot.empty() ? "" : ", ",
+                          q(dat), block, points <= 2 ? "linespoints pt 7 ps 1.2" : "lines", q(colour_of(colour)),
+                          1 + colour / kColours.size(), q(s.title));
       ++block;
       ++colour;
     }
@@ -98,7 +125,7 @@ void draw_estimates(const Figure& f, const std::vector<std::string>& titles, con
   const int rows = (static_cast<int>(titles.size()) + columns - 1) / columns;
   std::string script = header(f, rows, columns), data;
   const std::string dat = fs::path(f.path).stem().string() + ".dat";
-  script += "set xtics rotate by -30 left\nunset key\n";
+  script += "set xtics rotate by -30 left\nunset key\nset yrange [*:*]\n";
   for (size_t p = 0; p < titles.size(); ++p) {
     for (size_t i = 0; i < bars[p].size(); ++i) {
       const auto& b = bars[p][i];

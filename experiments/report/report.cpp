@@ -351,7 +351,7 @@ Report write_report(const ReportOptions& o) {
       "the algorithm's other groups. Returns are mean evaluation returns of the deterministic policy: *final* is "
       "the last evaluation (the run's final evaluation once it finished), *best* the best evaluation of the run; "
       "mean ± std over seeds with the 95 % confidence interval of the mean (Student's t, n − 1 degrees of "
-      "freedom). *p* is Welch's t-test of the final returns against `{}`. *Target* is 90 % of the way from the "
+      "freedom; — where a group has one seed). *p* is Welch's t-test of the final returns against `{}`. *Target* is 90 % of the way from the "
       "random policy's return to the best other method's final mean (the paper's Table 5 measure, stated in "
       "returns so that negative rewards work); *steps to target* is the mean env steps of the first evaluation "
       "at or above it, over the runs that reached it.\n\n",
@@ -399,18 +399,24 @@ Report write_report(const ReportOptions& o) {
           g.steps_min == g.steps_max ? fmt_steps(static_cast<double>(g.steps_max))
                                      : fmt_steps(static_cast<double>(g.steps_min)) + "–" +
                                            fmt_steps(static_cast<double>(g.steps_max));
+      // One seed has no spread and no interval: they are shown as "—", not as 0.
+      const bool spread = g.final_return.n > 1;
       md += fmt::format("| {} | {} | {} | {} ± {} | [{}, {}] | {} ± {} | {} | {} | {} |\n", g.label, runs, steps,
-                        fmt_num(g.final_return.mean, d), fmt_num(g.final_return.std, d),
-                        fmt_num(g.final_return.ci_low, d), fmt_num(g.final_return.ci_high, d),
-                        fmt_num(g.best_return.mean, d), fmt_num(g.best_return.std, d), fmt_p(g.p_value),
+                        fmt_num(g.final_return.mean, d), spread ? fmt_num(g.final_return.std, d) : "—",
+                        spread ? fmt_num(g.final_return.ci_low, d) : "—",
+                        spread ? fmt_num(g.final_return.ci_high, d) : "—", fmt_num(g.best_return.mean, d),
+                        g.best_return.n > 1 ? fmt_num(g.best_return.std, d) : "—", fmt_p(g.p_value),
                         g.reached > 0 ? fmt::format("{} ({}/{})", fmt_steps(g.steps_to_target), g.reached, g.runs.size())
                                       : fmt::format("— (0/{})", g.runs.size()),
                         fmt_duration(g.wall_s));
       const auto n = [](double x) { return std::isfinite(x) ? fmt::format("{:.9g}", x) : std::string(""); };
+      const auto spread_of = [&](const Summary& su, double x) { return su.n > 1 ? n(x) : std::string(""); };
       csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", g.env, g.label, g.algo,
-                         g.runs.size(), fin, g.steps_min, g.steps_max, n(g.final_return.mean), n(g.final_return.std),
-                         n(g.final_return.ci_low), n(g.final_return.ci_high), n(g.best_return.mean),
-                         n(g.best_return.std), n(g.best_return.ci_low), n(g.best_return.ci_high), n(g.p_value),
+                         g.runs.size(), fin, g.steps_min, g.steps_max, n(g.final_return.mean),
+                         spread_of(g.final_return, g.final_return.std), spread_of(g.final_return, g.final_return.ci_low),
+                         spread_of(g.final_return, g.final_return.ci_high), n(g.best_return.mean),
+                         spread_of(g.best_return, g.best_return.std), spread_of(g.best_return, g.best_return.ci_low),
+                         spread_of(g.best_return, g.best_return.ci_high), n(g.p_value),
                          n(es.target), g.reached, n(g.steps_to_target), n(g.wall_s));
       env_bars.push_back({g.label, g.final_return.mean, g.final_return.ci_low, g.final_return.ci_high});
       curves.push_back(mean_curve(g, "eval_return", g.label));
