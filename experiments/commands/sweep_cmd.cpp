@@ -9,8 +9,6 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include <unistd.h>
-
 #include "cdm/core/error.h"
 #include "experiments/commands/commands.h"
 #include "experiments/process.h"

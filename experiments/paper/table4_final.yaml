@@ -39,6 +39,8 @@
 #   mbpo                   13.3      5.2       5.2       3.4         6.2
 #   pets                   47.0     19.0      24.5      20.5        20.5
 #   per seed               77.4     37.5      40.5      37.4        41.7   = 234 min
+# (Measured since: PETS's Pendulum seed 0 took 65.7 min beside another run, not 47; MBPO 20.8 min,
+# CDM 5.6-7.8 min, SAC 3.7 min, TD3 2.9 min. The grid may take longer than estimated.)
 # x 3 seeds = 703 core-minutes = 11.7 core-hours: about 5.9 hours with two runs at a time
 # (5.2 core-minutes per run on average). The estimates are good to about +-50 %.
 #

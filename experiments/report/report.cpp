@@ -275,14 +275,17 @@ Report build_report(const ReportOptions& o) {
       }
     }
     if (best == nullptr) best = best_any;
-    es.random = random_policy_return(rep.groups.front().runs.front()->config.env, o.random_episodes);
+    es.random = kNaN;
     for (const auto& g : rep.groups) {
-      if (g.env == env) {
+      if (g.env != env) continue;
+      try {
         es.random = random_policy_return(g.runs.front()->config.env, o.random_episodes);
-        break;
+      } catch (const Error&) {
+        // An environment this program does not have (a user's own): no random score, no target.
       }
+      break;
     }
-    if (const auto refscore = reference_score(env)) {
+    if (const auto refscore = reference_score(env); refscore && std::isfinite(es.random)) {
       es.has_reference = true;
       es.reference = refscore->value;
       es.reference_source = refscore->source;

@@ -59,14 +59,14 @@ SweepResult run_slurm(const Grid& grid, const SweepOptions& o, std::ostream& err
   write_text_atomic(script, array_script(grid, o));
   fs::permissions(script, fs::perms::owner_exec, fs::perm_options::add);
 
-  std::vector<size_t> todo;
+  std::vector<size_t> unfinished;
   for (size_t i = 0; i < grid.runs.size(); ++i) {
     const auto dir = (fs::path(o.out_dir) / grid.runs[i].name).string();
     if (run_state(dir, grid.runs[i]) == RunState::finished) {
       ++r.skipped;
     } else {
       fs::create_directories(dir);
-      todo.push_back(i);
+      unfinished.push_back(i);
     }
   }
   if (r.skipped > 0) err << fmt::format("sweep: {} of {} runs already finished\n", r.skipped, r.runs);
@@ -74,16 +74,16 @@ SweepResult run_slurm(const Grid& grid, const SweepOptions& o, std::ostream& err
   StopSignals signals;
   std::map<size_t, int> attempts;
   const auto start = std::chrono::steady_clock::now();
-  while (!todo.empty()) {
+  while (!unfinished.empty()) {
     std::string cmd = fmt::format("sbatch --parsable --job-name=cdm-sweep --output={} --array={}",
-                                  shell_quote((slurm_dir / "%A_%a.out").string()), index_list(todo));
+                                  shell_quote((slurm_dir / "%A_%a.out").string()), index_list(unfinished));
     for (const auto& a : o.slurm_args) cmd += " " + shell_quote(a);
     cmd += " " + shell_quote(script);
     if (run_shell(cmd, out) != 0) throw InputError(fmt::format("sbatch failed: {}", out));
     const std::string job = out.substr(0, out.find_first_of(";\n"));
-    for (auto i : todo) ++attempts[i];
+    for (auto i : unfinished) ++attempts[i];
     const auto submitted = std::chrono::steady_clock::now();
-    err << fmt::format("sweep: submitted job array {} ({} runs): {}\n", job, todo.size(), cmd);
+    err << fmt::format("sweep: submitted job array {} ({} runs): {}\n", job, unfinished.size(), cmd);
 
     // Wait until squeue no longer lists a task of the array.
     std::string last;
@@ -121,7 +121,7 @@ SweepResult run_slurm(const Grid& grid, const SweepOptions& o, std::ostream& err
       if (pending + active == 0) break;
       Progress p;
       int done_now = 0;
-      for (auto i : todo) {
+      for (auto i : unfinished) {
         done_now += run_state((fs::path(o.out_dir) / grid.runs[i].name).string(), grid.runs[i]) == RunState::finished;
       }
       p.done = r.skipped + r.finished + done_now;
@@ -140,7 +140,7 @@ SweepResult run_slurm(const Grid& grid, const SweepOptions& o, std::ostream& err
     // The tasks' outcomes from their run directories; sacct names the state of a failed one where
     // accounting is on.
     std::vector<size_t> again;
-    for (auto i : todo) {
+    for (auto i : unfinished) {
       const auto& run = grid.runs[i];
       const auto dir = (fs::path(o.out_dir) / run.name).string();
       if (run_state(dir, run) == RunState::finished) {
@@ -162,7 +162,7 @@ SweepResult run_slurm(const Grid& grid, const SweepOptions& o, std::ostream& err
         for (std::string l; std::getline(lines, l);) err << "  | " << l << '\n';
       }
     }
-    todo = again;
+    unfinished = again;
   }
   Progress p;
   p.done = r.skipped + r.finished;

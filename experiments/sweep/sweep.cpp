@@ -45,7 +45,9 @@ RunState run_state(const std::string& dir, const GridRun& run) {
 
 std::string progress_line(const Progress& p) {
   std::string eta;
-  if (p.remaining + p.running == 0) {
+  if (p.stopping) {
+    eta = "; stopping";
+  } else if (p.remaining + p.running == 0) {
     eta = "";
   } else if (p.eta_s < 0) {
     eta = "; time left: known after the first run";
@@ -135,6 +137,7 @@ SweepResult run_local(const Grid& grid, const SweepOptions& o, std::ostream& err
     p.running = static_cast<int>(running.size());
     p.failed = static_cast<int>(r.failed.size());
     p.remaining = static_cast<int>(queue.size());
+    p.stopping = r.interrupted;
     if (done_steps > 0) {
       const double rate = done_s / done_steps;
       double work = 0.0;

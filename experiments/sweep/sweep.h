@@ -39,6 +39,7 @@ struct SweepResult {
 struct Progress {
   int done = 0, running = 0, failed = 0, remaining = 0;
   double eta_s = -1.0;  // < 0: not yet known
+  bool stopping = false;  // the sweep was told to stop: no time left is estimated
 };
 std::string progress_line(const Progress& p);
 
