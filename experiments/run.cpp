@@ -237,8 +237,21 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
     int evaluations = 0;
     bool evaluated_last = false;
     std::string status;
+      const auto stop = [&](const std::string& when) {
+        write_summary("interrupted", "");
+        const std::string what = signals.caught() == SIGTERM ? "SIGTERM" : "SIGINT";
+        const std::string msg = fmt::format(
+            "interrupted by {} {} ({} env steps); checkpoint written; continue with `cdm train --resume --out {}`",
+            what, when, agent.env_steps(), o.out_dir);
+        log.error(msg);
+        throw InterruptedError(msg);
+      };
       while (agent.env_steps() < config.steps) {
         const auto s = agent.iterate();
+        if (!s.complete) {  // stopped part-way through its collection
+          agents::save_checkpoint(agent, ckpt);
+          stop(fmt::format("during iteration {}", s.iteration));
+        }
         evaluated_last = false;
         bool saved = false;
         const bool last = agent.env_steps() >= config.steps;
@@ -270,14 +283,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
         progress.update(agent.env_steps(), status);
         if (signals.caught() != 0 && !last) {
           if (!saved) agents::save_checkpoint(agent, ckpt);
-          write_summary("interrupted", "");
-          const std::string what = signals.caught() == SIGTERM ? "SIGTERM" : "SIGINT";
-          const std::string msg =
-              fmt::format("interrupted by {} after iteration {} ({} env steps); checkpoint written; continue with "
-                          "`cdm train --resume --out {}`",
-                          what, agent.iteration(), agent.env_steps(), o.out_dir);
-          log.error(msg);
-          throw InterruptedError(msg);
+          stop(fmt::format("after iteration {}", agent.iteration()));
         }
       }
       if (!evaluated_last && agent.iteration() > 0) {

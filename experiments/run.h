@@ -68,8 +68,10 @@ struct RunSummary {
 // except `steps`, which may extend the run (pass config.steps = 0 to keep the stored one; fewer
 // steps than the run's is a ConfigError). The directory is locked for the duration (a second
 // process is refused with the holder's PID); a directory without a checkpoint starts afresh, with
-// or without resume. SIGINT/SIGTERM finish the current iteration (and its evaluation), write a
-// checkpoint and throw InterruptedError; a second SIGINT exits at once with kExitInterrupted.
+// or without resume. SIGINT/SIGTERM finish the current env step (the replay-buffer algorithms:
+// its updates too; PPO and CPO: the current iteration), write a checkpoint and throw
+// InterruptedError; resuming finishes the iteration as it would have gone uninterrupted. A second
+// SIGINT exits at once with kExitInterrupted.
 // Any other failure is logged to log.txt, marks summary.json `failed` and is rethrown.
 RunSummary train_run(agents::RunConfig config, const RunOptions& options);
 // Makes a running train_run() of this process stop as SIGINT (2) or SIGTERM (15) would.

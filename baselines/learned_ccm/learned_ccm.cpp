@@ -120,9 +120,13 @@ void LearnedCcm::train_metric(Stats& stats) {
 
 agents::IterationStats LearnedCcm::iterate() {
   const double nan = std::nan("");
-  Stats stats{nan, nan, nan, nan, nan, nan, nan};
+  Stats stats{nan, nan, nan, nan, nan, nan, nan, {}};
+  auto& runner = core_.runner();
+  using SacTotals = agents::ModelBasedSac::SacTotals;
+  // Continuing an iteration stopped part-way: its totals so far.
+  if (runner.in_iteration()) stats.sac = SacTotals::from_values(runner.kept_sums(SacTotals::kValues));
   const auto step = [&] { sac_update(stats); };
-  core_.collect(step);
+  if (!core_.collect(step)) return runner.stop_iteration(stats.sac.values());
   if (core_.ready()) {
     stats.dynamics_loss = core_.train_model();
     {
@@ -138,7 +142,6 @@ agents::IterationStats LearnedCcm::iterate() {
     core_.policy_updates(step);
   }
   core_.check(stats.sac, "ccm_loss");
-  auto& runner = core_.runner();
   runner.check_parameters("metric", *metric_);
 
   agents::IterationStats out;

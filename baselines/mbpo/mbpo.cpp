@@ -5,13 +5,14 @@
 
 #include <fmt/format.h>
 
+#include "cdm/agents/checkpoint_state.h"
 #include "cdm/agents/sac_agent.h"
 #include "cdm/core/error.h"
 
 namespace cdm::baselines {
 namespace {
 
-double mean_or_nan(double sum, int count) { return count > 0 ? sum / count : std::nan(""); }
+double mean_or_nan(double sum, double count) { return count > 0 ? sum / count : std::nan(""); }
 
 }  // namespace
 
@@ -100,11 +101,16 @@ std::vector<std::string> Mbpo::stat_columns() const {
 agents::IterationStats Mbpo::iterate() {
   const auto& s = settings_.schedule;
   const double nan = std::nan("");
-  double model_loss = nan, val_mse = nan, epochs = nan, q_loss = 0.0, policy_loss = 0.0;
-  int updates = 0;
-  const int k = mbpo_rollout_length(s, runner_.env_steps());
+  // The model fit's results and the sums over the iteration's updates: fresh, or where a stop
+  // part-way through the collection left them (the fit and the rollouts before it are done).
+  const bool continued = runner_.in_iteration();
+  auto sums = continued ? runner_.kept_sums(7) : std::vector<double>{nan, nan, nan, 0.0, 0.0, 0.0, 0.0};
+  double &model_loss = sums[0], &val_mse = sums[1], &epochs = sums[2], &q_loss = sums[3], &policy_loss = sums[4],
+         &updates = sums[5], &rollout_length = sums[6];
+  if (!continued) rollout_length = mbpo_rollout_length(s, runner_.env_steps());
+  const int k = agents::count_from_double(rollout_length, "checkpoint: the iteration's rollout length");
   const int64_t ready_at = runner_.ready_at(settings_.sac.batch_size);
-  if (runner_.env_steps() >= ready_at) {
+  if (!continued && runner_.env_steps() >= ready_at) {
     const auto fit = trainer_->fit(runner_.replay().stored(), runner_.rng());
     model_loss = fit.train_loss;
     val_mse = fit.elite_val_mse();
@@ -135,10 +141,12 @@ agents::IterationStats Mbpo::iterate() {
     policy_loss += r.policy_loss.item<double>();
     ++updates;
   };
-  runner_.collect_iteration(agents::acting(*sac_, false), ready_at, [&] {
-    if (model_trainings_ == 0) return;  // SAC learns from model rollouts: none before the first model
-    for (int u = 0; u < s.updates_per_step; ++u) update();
-  });
+  if (!runner_.collect_iteration(agents::acting(*sac_, false), ready_at, [&] {
+        if (model_trainings_ == 0) return;  // SAC learns from model rollouts: none before the first model
+        for (int u = 0; u < s.updates_per_step; ++u) update();
+      })) {
+    return runner_.stop_iteration(sums);
+  }
   if (model_trainings_ > 0) {
     for (int u = 0; u < s.policy_updates; ++u) update();
   }

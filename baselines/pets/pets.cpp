@@ -128,9 +128,16 @@ void Pets::plan(CemPlanner& planner, const double* obs, double* action, bool new
 
 agents::IterationStats Pets::iterate() {
   const double nan = std::nan("");
-  double model_loss = nan, val_mse = nan, epochs = nan;
+  // The model fit's results, the planned actions, the model transitions before the iteration and
+  // the planning time: fresh, or where a stop part-way through the collection left them (the fit
+  // is done).
+  const bool continued = runner_.in_iteration();
+  auto sums = continued ? runner_.kept_sums(6)
+                        : std::vector<double>{nan, nan, nan, 0.0, static_cast<double>(model_transitions_), 0.0};
+  double &model_loss = sums[0], &val_mse = sums[1], &epochs = sums[2], &planned = sums[3],
+         &transitions_before = sums[4], &seconds = sums[5];
   const auto& replay = runner_.replay();
-  if (runner_.env_steps() >= settings_.schedule.warmup_steps && replay.size() >= 2) {
+  if (!continued && runner_.env_steps() >= settings_.schedule.warmup_steps && replay.size() >= 2) {
     const auto fit = trainer_->fit(replay.stored(), runner_.rng());
     model_loss = fit.train_loss;
     val_mse = fit.elite_val_mse();
@@ -139,17 +146,16 @@ agents::IterationStats Pets::iterate() {
     runner_.check_parameters("model", *model_);
     ++model_trainings_;
   }
-  int64_t planned = 0;
-  const int64_t transitions_before = model_transitions_;
   const auto start = std::chrono::steady_clock::now();
   auto& env = runner_.env();
-  runner_.collect_iteration(
+  const bool collected = runner_.collect_iteration(
       [&](const double* obs, double* action) {
         plan(planner_, obs, action, env.elapsed_steps() == 0);
         ++planned;
       },
       runner_.total_steps(), {});
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!collected) return runner_.stop_iteration(sums);
 
   agents::IterationStats out;
   out.iteration = runner_.iteration() + 1;
@@ -160,7 +166,7 @@ agents::IterationStats Pets::iterate() {
                 {"plan_ms", planned > 0 ? 1000.0 * seconds / planned : nan},
                 {"plan_value", planned > 0 ? planner_.last_best_value() : nan},
                 {"model_transitions_per_s",
-                 planned > 0 ? static_cast<double>(model_transitions_ - transitions_before) / seconds : nan}};
+                 planned > 0 ? (static_cast<double>(model_transitions_) - transitions_before) / seconds : nan}};
   runner_.finish_iteration();
   out.env_steps = runner_.env_steps();
   return out;

@@ -34,8 +34,9 @@ void Td3::explore(const double* obs, double* action) {
 
 agents::IterationStats Td3::iterate() {
   const int64_t ready_at = runner_.ready_at(settings_.td3.batch_size);
-  double q_loss = 0.0, policy_loss = 0.0;
-  int count = 0, actor_steps = 0;
+  // Sums over the iteration's updates: zeros, or where a stop part-way left them.
+  auto sums = runner_.kept_sums(4);
+  double &q_loss = sums[0], &policy_loss = sums[1], &count = sums[2], &actor_steps = sums[3];
   auto update = [&] {
     const auto s = td3_->update(runner_.replay().sample(settings_.td3.batch_size, runner_.rng(), device_));
     q_loss += s.q_loss.item<double>();
@@ -45,9 +46,11 @@ agents::IterationStats Td3::iterate() {
       ++actor_steps;
     }
   };
-  runner_.collect_iteration([this](const double* o, double* a) { explore(o, a); }, ready_at, [&] {
-    for (int u = 0; u < settings_.schedule.updates_per_step; ++u) update();
-  });
+  if (!runner_.collect_iteration([this](const double* o, double* a) { explore(o, a); }, ready_at, [&] {
+        for (int u = 0; u < settings_.schedule.updates_per_step; ++u) update();
+      })) {
+    return runner_.stop_iteration(sums);
+  }
   if (runner_.env_steps() >= ready_at) {
     for (int u = 0; u < settings_.schedule.policy_updates; ++u) update();
   }

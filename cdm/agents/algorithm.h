@@ -52,6 +52,10 @@ struct IterationStats {
   // The algorithm's own columns, in the order of Algorithm::stat_columns(); NaN where a quantity
   // was not computed in this iteration.
   std::vector<std::pair<std::string, double>> values;
+  // False when a stop request ended the iteration part-way through its collection
+  // (OffPolicyRunner::collect_iteration): no statistics yet; a checkpoint written now holds the
+  // iteration in progress, and the next iterate() finishes it.
+  bool complete = true;
 
   // The value of column `name`; throws cdm::Error when there is none.
   double value(const std::string& name) const;
@@ -73,7 +77,9 @@ class Algorithm {
   // Names of the per-iteration statistics, fixed for the algorithm and its config.
   virtual std::vector<std::string> stat_columns() const = 0;
 
-  // One iteration: collect experience and learn from it.
+  // One iteration: collect experience and learn from it. While a cdm::StopSignals is asked to
+  // stop, the replay-buffer algorithms end the collection after the current env step and return
+  // an incomplete IterationStats (iteration() unchanged); the on-policy ones finish the iteration.
   virtual IterationStats iterate() = 0;
   // Mean ± std return of the deterministic policy over `episodes` episodes of an environment
   // instance of its own, seeded by `seed`. Changes no training state.

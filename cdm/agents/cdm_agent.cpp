@@ -117,9 +117,19 @@ void CdmAgent::train_metric(Stats& stats) {
 
 IterationStats CdmAgent::iterate() {
   const double nan = std::nan("");
-  Stats stats{nan, nan, nan, nan, nan, nan, nan};
+  Stats stats{nan, nan, nan, nan, nan, nan, nan, 0.0, {}};
+  auto& runner = core_.runner();
+  if (runner.in_iteration()) {  // continuing an iteration stopped part-way: its totals so far
+    const auto kept = runner.kept_sums(ModelBasedSac::SacTotals::kValues + 1);
+    stats.sac = ModelBasedSac::SacTotals::from_values(kept);
+    stats.beta_stab = kept.back();
+  }
   const auto step = [&] { sac_update(stats); };
-  core_.collect(step);
+  if (!core_.collect(step)) {
+    auto kept = stats.sac.values();
+    kept.push_back(stats.beta_stab);
+    return runner.stop_iteration(std::move(kept));
+  }
   if (core_.ready()) {
     stats.dynamics_loss = core_.train_model();
     {
@@ -136,7 +146,6 @@ IterationStats CdmAgent::iterate() {
     core_.policy_updates(step);
   }
   core_.check(stats.sac, "stability_loss");
-  auto& runner = core_.runner();
   runner.check_parameters("metric", *metric_);
 
   IterationStats out;

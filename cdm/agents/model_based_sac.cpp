@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cdm/agents/checkpoint_state.h"
 #include "cdm/agents/sac_agent.h"
 #include "cdm/core/error.h"
 
@@ -44,6 +45,21 @@ double ModelBasedSac::SacTotals::mean_q_loss() const { return mean_or_nan(q_loss
 double ModelBasedSac::SacTotals::mean_policy_loss() const { return mean_or_nan(policy_loss, updates); }
 double ModelBasedSac::SacTotals::mean_extra_loss() const { return mean_or_nan(extra_loss, extra_updates); }
 
+std::vector<double> ModelBasedSac::SacTotals::values() const {
+  return {q_loss, policy_loss, extra_loss, static_cast<double>(updates), static_cast<double>(extra_updates)};
+}
+
+ModelBasedSac::SacTotals ModelBasedSac::SacTotals::from_values(const std::vector<double>& values) {
+  if (values.size() < kValues) throw Error("checkpoint: the iteration's SAC totals are incomplete");
+  SacTotals t;
+  t.q_loss = values[0];
+  t.policy_loss = values[1];
+  t.extra_loss = values[2];
+  t.updates = count_from_double(values[3], "checkpoint: the iteration's SAC updates");
+  t.extra_updates = count_from_double(values[4], "checkpoint: the iteration's extra-term updates");
+  return t;
+}
+
 ModelBasedSac::ModelBasedSac(const RunConfig& config, const CdmSchedule& schedule, const SacConfig& sac,
                              const models::DynamicsEnsembleConfig& model,
                              const models::OptimizerConfig& model_optim, torch::Device device)
@@ -64,8 +80,8 @@ int64_t ModelBasedSac::ready_at() const {
   return runner_.ready_at(std::max<int64_t>(sac_batch_size_, schedule_.batch_size));
 }
 
-void ModelBasedSac::collect(const std::function<void()>& sac_step) {
-  runner_.collect_iteration(acting(*sac_, false), ready_at(), [&] {
+bool ModelBasedSac::collect(const std::function<void()>& sac_step) {
+  return runner_.collect_iteration(acting(*sac_, false), ready_at(), [&] {
     for (int u = 0; u < schedule_.updates_per_step; ++u) sac_step();
   });
 }

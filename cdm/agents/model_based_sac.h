@@ -6,7 +6,8 @@
 // add their metric, the metric's training and the policy's extra term.
 //
 // An iteration, as both algorithms run it:
-//   collect(step)                      env steps, `updates_per_step` × step() after each
+//   collect(step)                      env steps, `updates_per_step` × step() after each (a stop
+//                                      request part-way: keep the SAC totals, return)
 //   if (ready()) {
 //     train_model(); <metric work>; refresh_rollouts(); <spectrum>;
 //     policy_updates(step);            `policy_updates` × step()
@@ -16,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <utility>
+#include <vector>
 
 #include <torch/torch.h>
 
@@ -64,11 +66,17 @@ class ModelBasedSac {
     double mean_q_loss() const;
     double mean_policy_loss() const;
     double mean_extra_loss() const;
+    // As the kValues sums an iteration stopped part-way keeps (OffPolicyRunner::stop_iteration),
+    // and back from the first kValues of `values` (counts checked: cdm::Error).
+    static constexpr size_t kValues = 5;
+    std::vector<double> values() const;
+    static SacTotals from_values(const std::vector<double>& values);
   };
 
   // The env steps of one iteration with the stochastic policy (uniform random actions during the
-  // warm-up) and `updates_per_step` calls of `sac_step` after each once ready().
-  void collect(const std::function<void()>& sac_step);
+  // warm-up) and `updates_per_step` calls of `sac_step` after each once ready(). False: a stop
+  // request ended it part-way (OffPolicyRunner::collect_iteration).
+  bool collect(const std::function<void()>& sac_step);
   // True once the replay buffer holds enough transitions for the model and SAC batches.
   bool ready() const { return runner_.env_steps() >= ready_at(); }
   // `policy_updates` calls of `sac_step` (after the model work of an iteration).

@@ -6,6 +6,7 @@
 
 #include "cdm/agents/checkpoint_state.h"
 #include "cdm/agents/divergence.h"
+#include "cdm/core/stop_signals.h"
 #include "envs/registry.h"
 
 namespace cdm::agents {
@@ -79,12 +80,40 @@ envs::StepInfo OffPolicyRunner::collect_step(const Policy& policy) {
   return info;
 }
 
-void OffPolicyRunner::collect_iteration(const Policy& policy, int64_t ready_at,
+bool OffPolicyRunner::collect_iteration(const Policy& policy, int64_t ready_at,
                                         const std::function<void()>& after_step) {
-  for (int64_t i = 0; i < schedule_.iteration_steps && env_steps_ < total_steps_; ++i) {
+  const auto more = [&] { return iteration_collected_ < schedule_.iteration_steps && env_steps_ < total_steps_; };
+  while (more()) {
     collect_step(policy);
+    ++iteration_collected_;
     if (env_steps_ >= ready_at && after_step) after_step();
+    if (StopSignals::caught() != 0 && more()) return false;
   }
+  return true;
+}
+
+IterationStats OffPolicyRunner::stop_iteration(std::vector<double> sums) {
+  kept_sums_ = std::move(sums);
+  IterationStats stats;
+  stats.complete = false;
+  stats.iteration = iteration_ + 1;
+  stats.env_steps = env_steps_;
+  return stats;
+}
+
+std::vector<double> OffPolicyRunner::kept_sums(size_t n) const {
+  if (!in_iteration()) return std::vector<double>(n, 0.0);
+  if (kept_sums_.size() != n) {
+    throw Error(fmt::format("checkpoint: the iteration in progress kept {} sums; this algorithm keeps {}",
+                            kept_sums_.size(), n));
+  }
+  return kept_sums_;
+}
+
+void OffPolicyRunner::finish_iteration() {
+  ++iteration_;
+  iteration_collected_ = 0;
+  kept_sums_.clear();
 }
 
 double OffPolicyRunner::take_train_return() {
@@ -116,6 +145,10 @@ void OffPolicyRunner::save(torch::serialize::OutputArchive& archive) const {
   archive.write("env", env_snapshot_tensor(*env_));
   archive.write("obs", doubles_tensor(obs_));
   archive.write("episode", doubles_tensor({episode_return_, finished_return_sum_, static_cast<double>(finished_episodes_)}));
+  if (in_iteration()) {
+    archive.write("iteration_collected", torch::tensor({iteration_collected_}));
+    archive.write("iteration_sums", doubles_tensor(kept_sums_));
+  }
 }
 
 void OffPolicyRunner::load(torch::serialize::InputArchive& archive) {
@@ -145,6 +178,22 @@ void OffPolicyRunner::load(torch::serialize::InputArchive& archive) {
     episode_return_ = finished_return_sum_ = 0.0;
     finished_episodes_ = 0;
     env_->reset_into(obs_.data());
+  }
+  torch::Tensor collected, sums;
+  iteration_collected_ = 0;
+  kept_sums_.clear();
+  if (archive.try_read("iteration_collected", collected)) {
+    archive.read("iteration_sums", sums);
+    if (collected.numel() != 1 || collected.scalar_type() != torch::kLong) {
+      throw Error("checkpoint: malformed iteration progress");
+    }
+    const int64_t n = collected.item<int64_t>();
+    if (n < 1 || n >= schedule_.iteration_steps || n > env_steps_) {
+      throw Error(fmt::format("checkpoint: the iteration in progress has {} env steps, outside 1..{}", n,
+                              std::min(schedule_.iteration_steps - 1, env_steps_)));
+    }
+    iteration_collected_ = n;
+    kept_sums_ = doubles_from_tensor(sums, static_cast<size_t>(sums.numel()), "checkpoint: the iteration's sums");
   }
 }
 

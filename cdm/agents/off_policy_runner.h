@@ -52,11 +52,26 @@ class OffPolicyRunner {
   envs::StepInfo collect_step(const Policy& policy);
   // One iteration's collection: up to iteration_steps env steps (never beyond the run's steps);
   // after each step, once the buffer holds at least `ready_at` transitions, calls `after_step`.
-  void collect_iteration(const Policy& policy, int64_t ready_at, const std::function<void()>& after_step);
+  // Returns true when the collection is complete. A stop request (cdm::StopSignals: SIGINT,
+  // SIGTERM) ends it after the current step and its updates and returns false: the algorithm then
+  // returns stop_iteration(its partial sums) from iterate(), the loop writes a checkpoint, and the
+  // next iterate() — in this process or after load() — calls collect_iteration() again, which goes
+  // on with the rest of the same iteration's steps.
+  bool collect_iteration(const Policy& policy, int64_t ready_at, const std::function<void()>& after_step);
+  // True while an iteration stopped part-way is being continued: its collection has begun, so the
+  // work an algorithm does before collecting (a model fit) is done and its results are among
+  // the kept sums.
+  bool in_iteration() const { return iteration_collected_ > 0; }
+  // The `n` sums stop_iteration() kept for the iteration in progress, or n zeros when none was
+  // stopped; kept sums of another count are a cdm::Error (the checkpoint is not this algorithm's).
+  std::vector<double> kept_sums(size_t n) const;
+  // The IterationStats of an iteration stopped part-way (complete = false), keeping `sums` (the
+  // algorithm's losses, counts and pre-collection results so far) with the checkpoint.
+  IterationStats stop_iteration(std::vector<double> sums);
   // Mean return of the training episodes finished since the last call (NaN if none).
   double take_train_return();
   // Ends an iteration (counts it).
-  void finish_iteration() { ++iteration_; }
+  void finish_iteration();
 
   // Returns of `deterministic` over `episodes` episodes of a fresh environment seeded by `seed`;
   // `episode_start` (if any) is called before each episode's first action.
@@ -82,9 +97,10 @@ class OffPolicyRunner {
   // The run's stream for the algorithm's own draws (batch indices, rollout start states).
   Rng& rng() { return rng_; }
 
-  // Counters, random stream, replay buffer and the episode in progress (the environment's snapshot,
-  // the current observation, the returns so far): collection after load() goes on as it would have.
-  // A checkpoint without the episode (written before it was stored) starts a new one.
+  // Counters, random stream, replay buffer, the episode in progress (the environment's snapshot,
+  // the current observation, the returns so far) and the iteration in progress (its steps so far
+  // and kept sums): collection after load() goes on as it would have. A checkpoint without the
+  // episode (written before it was stored) starts a new one.
   void save(torch::serialize::OutputArchive& archive) const;
   void load(torch::serialize::InputArchive& archive);
 
@@ -99,6 +115,8 @@ class OffPolicyRunner {
   double episode_return_ = 0.0, finished_return_sum_ = 0.0;
   int finished_episodes_ = 0;
   int64_t env_steps_ = 0, iteration_ = 0;
+  int64_t iteration_collected_ = 0;  // env steps of the iteration in progress
+  std::vector<double> kept_sums_;
 };
 
 }  // namespace cdm::agents

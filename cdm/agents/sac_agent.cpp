@@ -38,17 +38,20 @@ std::vector<std::string> SacAgent::stat_columns() const { return {"policy_loss",
 
 IterationStats SacAgent::iterate() {
   const int64_t ready_at = runner_.ready_at(settings_.sac.batch_size);
-  double q_loss = 0.0, policy_loss = 0.0;
-  int count = 0;
+  // Sums over the iteration's updates: zeros, or where a stop part-way left them.
+  auto sums = runner_.kept_sums(3);
+  double &q_loss = sums[0], &policy_loss = sums[1], &count = sums[2];
   auto update = [&] {
     const auto s = sac_->update(runner_.replay().sample(settings_.sac.batch_size, runner_.rng(), device_));
     q_loss += s.q_loss.item<double>();
     policy_loss += s.policy_loss.item<double>();
     ++count;
   };
-  runner_.collect_iteration(acting(*sac_, false), ready_at, [&] {
-    for (int u = 0; u < settings_.schedule.updates_per_step; ++u) update();
-  });
+  if (!runner_.collect_iteration(acting(*sac_, false), ready_at, [&] {
+        for (int u = 0; u < settings_.schedule.updates_per_step; ++u) update();
+      })) {
+    return runner_.stop_iteration(sums);
+  }
   if (runner_.env_steps() >= ready_at) {
     for (int u = 0; u < settings_.schedule.policy_updates; ++u) update();
   }

@@ -10,6 +10,7 @@ namespace cdm {
 namespace {
 
 volatile std::sig_atomic_t g_caught = 0;
+volatile std::sig_atomic_t g_active = 0;  // a StopSignals lives
 volatile std::sig_atomic_t g_exit_on_second = 0;
 int g_exit_status = 1;
 const char* g_message = "";
@@ -28,6 +29,7 @@ extern "C" void on_stop_signal(int sig) {
 
 StopSignals::StopSignals(bool exit_on_second_interrupt, int exit_status, const char* message) {
   g_caught = 0;
+  g_active = 1;
   g_exit_on_second = exit_on_second_interrupt ? 1 : 0;
   g_exit_status = exit_status;
   g_message = message;
@@ -41,10 +43,14 @@ StopSignals::StopSignals(bool exit_on_second_interrupt, int exit_status, const c
 StopSignals::~StopSignals() {
   sigaction(SIGINT, &g_old_int, nullptr);
   sigaction(SIGTERM, &g_old_term, nullptr);
+  g_active = 0;
+  g_caught = 0;
 }
 
 int StopSignals::caught() { return g_caught; }
 
-void StopSignals::request(int signal) { g_caught = signal; }
+void StopSignals::request(int signal) {
+  if (g_active != 0) g_caught = signal;
+}
 
 }  // namespace cdm

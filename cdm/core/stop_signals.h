@@ -1,6 +1,7 @@
 #pragma once
 // SIGINT and SIGTERM as requests to stop at the next safe point (a checkpoint): while a StopSignals
-// lives, either signal is recorded instead of ending the process. One at a time per process.
+// lives, either signal is recorded instead of ending the process, and the training code asks
+// caught() after each env step. One at a time per process; the request ends with it.
 
 namespace cdm {
 
@@ -13,9 +14,10 @@ class StopSignals {
   StopSignals(const StopSignals&) = delete;
   StopSignals& operator=(const StopSignals&) = delete;
 
-  // The signal caught (0: none yet).
+  // The signal caught while the current StopSignals lives (0: none yet, or none lives).
   static int caught();
-  // Records `signal` as if it had arrived (for callers that stop a run themselves).
+  // Records `signal` as if it had arrived (for callers that stop a run themselves); ignored while
+  // no StopSignals lives.
   static void request(int signal);
 };
 

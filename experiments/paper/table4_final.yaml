@@ -55,9 +55,10 @@ description: "Table 4 / Figure 3: final performance, 8 algorithms + CDM without 
 base:
   preset: paper
   steps: 500000
+# Seed first: the product runs every environment and method once before any second seed.
 axes:
-  env.name: [pendulum, cartpole_continuous, reacher, half_cheetah, walker2d]
   seed: [42, 123, 456, 789, 1337]
+  env.name: [pendulum, cartpole_continuous, reacher, half_cheetah, walker2d]
 variants:
   cdm: {algo: cdm}
   cdm_no_contraction: {algo: cdm, stability.beta_stab_init: 0}

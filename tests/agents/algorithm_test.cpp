@@ -1,13 +1,17 @@
 // The algorithm family through the registry: every algorithm trains, evaluates and round-trips a
 // checkpoint; checkpoints are not interchangeable between algorithms.
 
+#include <csignal>
 #include <cmath>
 #include <filesystem>
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "cdm/core/stop_signals.h"
 #include "experiments/algorithms.h"
+#include "tests/support/metrics_rows.h"
 #include "tests/support/error_of.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/tiny_config.h"
@@ -74,6 +78,73 @@ TEST(Registry, EveryAlgorithmTrainsAndRoundTripsACheckpoint) {
     EXPECT_EQ(b->evaluate(1, 9).mean, a->evaluate(1, 9).mean);
     // And training goes on from the restored counters.
     EXPECT_EQ(b->iterate().iteration, 5);
+  }
+}
+
+namespace {
+
+// One iteration of `a` while a stop is requested (as SIGTERM would).
+agents::IterationStats iterate_asked_to_stop(agents::Algorithm& a) {
+  StopSignals signals;
+  StopSignals::request(SIGTERM);
+  return a.iterate();
+}
+
+// The iteration's statistics but the wall-clock ones, printed (NaN equals NaN).
+std::string stats_without_timings(const agents::IterationStats& s) {
+  std::string out = fmt::format("{} {} {}", s.iteration, s.env_steps, s.train_return);
+  for (const auto& [name, value] : s.values) {
+    if (!cdm::testing::is_timing_column(name)) out += fmt::format(" {}={}", name, value);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Registry, AnIterationStoppedPartWayIsFinishedAsIfUninterrupted) {
+  cdm::testing::TempDir dir;
+  for (const std::string name : {"cdm", "sac", "mbpo", "pets", "td3", "ppo", "cpo", "learned_ccm"}) {
+    SCOPED_TRACE(name);
+    // Iterations of 100 env steps; the fourth starts with the first model fit (warm-up 300) and
+    // updates after every step.
+    const auto config = short_config(name);
+    auto whole = experiments::make_algorithm(name, config, torch::kCPU);
+    for (int i = 0; i < 3; ++i) whole->iterate();
+    const auto expected = stats_without_timings(whole->iterate());
+    const double expected_eval = whole->evaluate(1, 9).mean;
+
+    auto a = experiments::make_algorithm(name, config, torch::kCPU);
+    for (int i = 0; i < 3; ++i) a->iterate();
+    auto s = iterate_asked_to_stop(*a);
+    if (name == "ppo" || name == "cpo") {  // on-policy: the iteration is finished
+      EXPECT_TRUE(s.complete);
+      EXPECT_EQ(a->iteration(), 4);
+      continue;
+    }
+    // Stopped after one env step (and its update), then after one more.
+    EXPECT_FALSE(s.complete);
+    EXPECT_EQ(s.iteration, 4);
+    EXPECT_EQ(a->env_steps(), 301);
+    EXPECT_EQ(a->iteration(), 3);
+    s = iterate_asked_to_stop(*a);
+    EXPECT_FALSE(s.complete);
+    EXPECT_EQ(a->env_steps(), 302);
+    const auto path = (dir.path() / (name + ".pt")).string();
+    agents::save_checkpoint(*a, path);
+
+    // Continued in this process, and from the checkpoint (which restores LibTorch's generator
+    // too): the iteration ends as the uninterrupted one did.
+    const auto continued = a->iterate();
+    EXPECT_TRUE(continued.complete);
+    EXPECT_EQ(stats_without_timings(continued), expected);
+    auto b = experiments::make_algorithm(name, config, torch::kCPU);
+    agents::load_checkpoint(*b, path);
+    EXPECT_EQ(b->env_steps(), 302);
+    EXPECT_EQ(b->iteration(), 3);
+    const auto resumed = b->iterate();
+    EXPECT_TRUE(resumed.complete);
+    EXPECT_EQ(stats_without_timings(resumed), expected);
+    EXPECT_EQ(b->evaluate(1, 9).mean, expected_eval);
   }
 }
 
