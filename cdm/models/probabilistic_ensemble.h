@@ -81,6 +81,7 @@ class ProbabilisticEnsembleImpl : public torch::nn::Module {
 
   // Fits the input normaliser to the rows (obs [N, n], act [N, m]).
   void fit_input_normalizer(const torch::Tensor& obs, const torch::Tensor& act);
+  // (input − in_mean) / in_std, an input of (numerically) constant value only centred.
   torch::Tensor normalize_input(const torch::Tensor& obs, const torch::Tensor& act) const;
 
   // Elite member indices, int64 [E] (initially the first E members).

@@ -71,6 +71,22 @@ TEST(ProbabilisticEnsemble, TheLogVarianceStaysWithinItsBounds) {
   EXPECT_TRUE(pred.logvar.ge(lo - 1e-5).all().item<bool>());
 }
 
+TEST(ProbabilisticEnsemble, AConstantInputIsCentredButNotScaled) {
+  // Column 1 of the observations never varies (Reacher's fingertip-to-target height): a model's
+  // error of 1e-3 in it stays 1e-3 in the network's input instead of growing to 1e3.
+  ProbabilisticEnsemble m(2, 1, /*learn_reward=*/false, small());
+  const auto x = torch::linspace(-1.0, 1.0, 50);
+  const auto obs = torch::stack({x, torch::full({50}, 0.25)}, 1), act = (2 * x).unsqueeze(1);
+  m->fit_input_normalizer(obs, act);
+  const auto in = m->normalize_input(torch::tensor({{0.5, 0.251}}), torch::tensor({{1.0}}));
+  const double sd = x.std(/*unbiased=*/false).item<double>();  // the population spread
+  EXPECT_NEAR(in[0][0].item<double>(), 0.5 / sd, 1e-5);
+  EXPECT_NEAR(in[0][1].item<double>(), 0.001, 1e-6);
+  EXPECT_NEAR(in[0][2].item<double>(), 1.0 / (2 * sd), 1e-5);
+  // The measured spread stays the model-noise scale: none in the constant input.
+  EXPECT_LT(m->in_std[1].item<double>(), 1e-5);
+}
+
 TEST(ProbabilisticEnsemble, ElitesMustBeMembers) {
   EXPECT_THROW(ProbabilisticEnsemble(2, 1, false, small(3, 4)), Error);
   ProbabilisticEnsemble m(2, 1, false, small(5, 3));
