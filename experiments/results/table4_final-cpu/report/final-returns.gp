@@ -21,7 +21,7 @@ set xrange [-0.7:8.7]
 plot 'final-returns.dat' index 2 using 1:2:3:4:xtic(5) with yerrorbars lc 1 lw 2 pt 7 ps 1.5
 set title 'reacher: final return (mean, 95 % CI)'
 set ylabel 'final return'
-set xrange [-0.7:7.7]
+set xrange [-0.7:8.7]
 plot 'final-returns.dat' index 3 using 1:2:3:4:xtic(5) with yerrorbars lc 1 lw 2 pt 7 ps 1.5
 set title 'walker2d: final return (mean, 95 % CI)'
 set ylabel 'final return'
