@@ -13,8 +13,9 @@ constexpr double kMinStd = 1e-6;
 // An input whose spread over the data is below this is (numerically) constant, such as Reacher's
 // fingertip-to-target height: normalize_input() centres it but does not scale it (divides by 1),
 // as mbrl-lib's Normalizer does for float32 data; in_std keeps its measured spread (the scale of
-// the model noise, none in a constant input). Scaled by its tiny std, a model's small error in it would be magnified a
-// million times at the next step of a rollout, and PETS's planned returns became NaN.
+// the model noise, none in a constant input). Scaled by its tiny std, a model's small error in it
+// would be magnified a million times at the next step of a rollout (PETS's planned returns became
+// NaN on Reacher).
 constexpr double kConstantStd = 1e-5;
 constexpr double kInitMaxLogvar = 0.5;
 constexpr double kInitMinLogvar = -10.0;
