@@ -7,7 +7,7 @@ JOBS ?= $(shell nproc)
 CMAKE_ARGS ?=
 CDM := $(BUILD)/bin/cdm
 
-.PHONY: all setup configure build run test test-slow bench clean configure-asan fuzz test-asan
+.PHONY: all setup configure build build-cdm run test test-slow bench clean configure-asan fuzz test-asan
 
 all: build
 
@@ -22,9 +22,13 @@ configure: setup
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
+# Only the program, for `make run` (the tests and benchmarks are most of a full build).
+build-cdm: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target cdm
+
 # The main job: CDM on Pendulum with the default preset.
 RUN_DIR ?= runs/pendulum-cdm-s0
-run: build
+run: build-cdm
 	$(CDM) train --env pendulum --algo cdm --seed 0 --out $(RUN_DIR) $(if $(wildcard $(RUN_DIR)/config.yaml),--resume,)
 
 # The fast suite: unit and smoke tests.
@@ -61,7 +65,7 @@ bench: build
 # The sanitizer build (clang, AddressSanitizer + UndefinedBehaviorSanitizer, libFuzzer's coverage
 # hooks) in build-asan/: `make test-asan` runs the fast suite in it (without the install and bench
 # tests, which build or time the Release tree, and the Learning.* smoke threshold, set on the GCC
-# Release build's numerics: clang's build scores -891 against its -800 there, in 11 minutes).
+# Release build's numerics: clang's build scored -891 against its -800 on its earlier single-seed form, in 11 minutes).
 # `make fuzz` runs each fuzz target for FUZZ_TIME seconds or FUZZ_RUNS inputs, whichever comes
 # first, writing new inputs to build-asan/fuzz/work/.
 # LibTorch's own reports are suppressed by the files in cmake/sanitizers/ (nothing of ours is).

@@ -1,6 +1,6 @@
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(cdm_bench ${bench_srcs})
-target_link_libraries(cdm_bench PRIVATE cdm_app benchmark::benchmark)
+target_link_libraries(cdm_bench PRIVATE cdm_app benchmark::benchmark Eigen3::Eigen)
 cdm_warnings(cdm_bench)
 target_precompile_headers(cdm_bench PRIVATE <torch/torch.h> <benchmark/benchmark.h> <vector> <string>)
 cdm_link_allocator(cdm_bench)

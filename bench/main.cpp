@@ -5,6 +5,7 @@
 
 #include "cdm/core/device.h"
 #include "cdm/core/logging.h"
+#include "cdm/nn/gemm.h"
 #include "experiments/runtime.h"
 
 int main(int argc, char** argv) {
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
   cdm::set_threads(1);
   benchmark::AddCustomContext("allocator", runtime.allocator);
   benchmark::AddCustomContext("blas_kernel", runtime.blas_kernel.empty() ? "not OpenBLAS" : runtime.blas_kernel);
+  benchmark::AddCustomContext("gemm", cdm::nn::to_string(cdm::nn::gemm_backend()));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -21,6 +21,16 @@ else()
   message(STATUS "CDM: jemalloc not found; programs fall back to tuned glibc malloc")
 endif()
 
+# oneDNN's sgemm for the layers' matrix products on the CPU (cdm/nn/gemm.h): Debian's LibTorch
+# already loads libdnnl; libdnnl-dev adds its header. Without it the products stay LibTorch's.
+find_path(CDM_ONEDNN_INCLUDE_DIR oneapi/dnnl/dnnl.h)
+find_library(CDM_ONEDNN_LIBRARY NAMES dnnl)
+if(CDM_ONEDNN_INCLUDE_DIR AND CDM_ONEDNN_LIBRARY)
+  message(STATUS "CDM: oneDNN found: ${CDM_ONEDNN_LIBRARY}")
+else()
+  message(STATUS "CDM: oneDNN not found; the layers' products use LibTorch's BLAS")
+endif()
+
 if(CDM_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -6,7 +6,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ccache
-  libtorch-dev libmujoco-dev libqhull-dev libeigen3-dev
+  libtorch-dev libdnnl-dev libmujoco-dev libqhull-dev libeigen3-dev
   libfmt-dev libspdlog-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenblas0-pthread libjemalloc-dev gnuplot-nox zlib1g-dev libboost-dev

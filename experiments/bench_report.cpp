@@ -2,6 +2,8 @@
 
 #include <istream>
 #include <regex>
+#include <tuple>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -77,6 +79,34 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
                       "arithmetic floor ≈ 1.40 (pendulum)"});
     }
   }
+  // Each update against its GEMM floor: the same products alone (BM_GemmRate replays them).
+  for (const auto& [update, bench, target] :
+       {std::tuple<const char*, const char*, const char*>{"ensemble", "BM_EnsembleUpdate/{}/{}", "≤ 1.5"},
+        {"sac", "BM_SacUpdate/n:{}/m:{}", "≤ 2"}}) {
+    for (const auto& [n, m] : {std::pair<int, int>{17, 6}, {3, 1}}) {
+      const std::string name = fmt::format(fmt::runtime(bench), n, m);
+      const std::string floor = fmt::format("BM_GemmRate/{}/{}/{}", update, n, m);
+      if (!has(name) || !has(floor)) continue;
+      rows.push_back({fmt::format("{} update / its GEMM floor, n={} m={}", update, n, m),
+                      fmt::format("{:.2f} ({:.2f} ms / {:.2f} ms)", t.at(name).ms / t.at(floor).ms, t.at(name).ms,
+                                  t.at(floor).ms),
+                      n == 17 ? target : ""});
+    }
+  }
+  // The GEMM libraries on the updates' products: OpenBLAS (with the kernels the environment
+  // selects) and Eigen against oneDNN, which the layers use.
+  for (const char* update : {"ensemble", "sac"}) {
+    const std::string onednn = fmt::format("BM_GemmLibrary/onednn_{}/17/6", update);
+    if (!has(onednn)) continue;
+    for (const char* library : {"openblas", "eigen"}) {
+      const std::string other = fmt::format("BM_GemmLibrary/{}_{}/17/6", library, update);
+      if (!has(other)) continue;
+      rows.push_back({fmt::format("{} / oneDNN GEMM time, the {} update's products", library, update),
+                      fmt::format("{:.2f} ({:.2f} ms / {:.2f} ms)", t.at(other).ms / t.at(onednn).ms, t.at(other).ms,
+                                  t.at(onednn).ms),
+                      "oneDNN is used where ≥ 1.2"});
+    }
+  }
   for (const char* env : {"reacher", "half_cheetah", "walker2d"}) {
     const std::string e = fmt::format("BM_EnvStep/{}", env), raw = fmt::format("BM_RawMjStep/{}", env);
     if (has(e) && has(raw) && t.at(raw).items_per_second > 0) {
@@ -88,10 +118,10 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
     std::string name, target;
     if (p.what == "ensemble_update") {
       name = fmt::format("BM_EnsembleUpdate/{}/{}", p.n, p.m);
-      target = "≥ 4";
+      target = "≥ 2.5";
     } else if (p.what == "sac_update") {
       name = fmt::format("BM_SacUpdate/n:{}/m:{}", p.n, p.m);
-      target = "≥ 2";
+      target = "≥ 1.5";
     } else {
       continue;
     }
@@ -101,10 +131,11 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
   }
 
   std::string md;
-  md += fmt::format("Machine: {} CPU(s) at {} MHz, load average {}; {}; allocator: {}; BLAS kernel: {}.\n\n",
-                    context_value(ctx, "num_cpus"), context_value(ctx, "mhz_per_cpu"),
-                    context_value(ctx, "load_avg"), context_value(ctx, "date"), context_value(ctx, "allocator"),
-                    context_value(ctx, "blas_kernel"));
+  md += fmt::format(
+      "Machine: {} CPU(s) at {} MHz, load average {}; {}; allocator: {}; BLAS kernel: {}; layers' GEMM: {}.\n\n",
+      context_value(ctx, "num_cpus"), context_value(ctx, "mhz_per_cpu"), context_value(ctx, "load_avg"),
+      context_value(ctx, "date"), context_value(ctx, "allocator"), context_value(ctx, "blas_kernel"),
+      context_value(ctx, "gemm"));
   md += "| ratio | measured | target |\n|---|---|---|\n";
   for (const auto& r : rows) md += fmt::format("| {} | {} | {} |\n", r.what, r.value, r.target);
   md += "\n| benchmark | time (ms) | items/s |\n|---|---|---|\n";

@@ -5,6 +5,7 @@
 #include "cdm/core/error.h"
 #include "cdm/data/normalizer.h"
 #include "cdm/nn/batch_norm_relu_dropout.h"
+#include "cdm/nn/gemm.h"
 
 namespace cdm::models {
 namespace {
@@ -128,8 +129,8 @@ std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::predict_members_ta
   if (h.dim() == 2) h = h.unsqueeze(0).expand({K, -1, -1});
   for (size_t i = 0; i < hidden_.size(); ++i) {
     const auto& w = hidden_[i]->weight;
-    h = torch::baddbmm(hidden_[i]->bias, h, w);
-    dh = dh.dim() == 2 ? torch::matmul(dh, w) : torch::bmm(dh, w);
+    h = nn::baddbmm(hidden_[i]->bias, h, w);
+    dh = nn::bmm(dh.dim() == 2 ? dh.unsqueeze(0).expand({K, -1, -1}) : dh, w);
     if (config_.batch_norm) {
       const auto [scale, shift] = eval_batch_norm(i);
       h = torch::addcmul(shift, h, scale);
@@ -139,7 +140,7 @@ std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::predict_members_ta
     dh = at::threshold_backward(dh, h, 0);
   }
   const auto delta = torch::addcmul(out_mean, out_->forward(h), out_std);
-  const auto d_delta = torch::bmm(dh, out_->weight) * out_std;
+  const auto d_delta = nn::bmm(dh, out_->weight) * out_std;
   const auto next = (obs.dim() == 2 ? obs.unsqueeze(0) : obs) + delta;
   return {next, d_delta + (d_obs.dim() == 2 ? d_obs.unsqueeze(0) : d_obs)};
 }

@@ -6,6 +6,7 @@
 
 #include "cdm/core/error.h"
 #include "cdm/data/normalizer.h"
+#include "cdm/nn/gemm.h"
 
 namespace cdm::models {
 namespace {
@@ -81,7 +82,7 @@ GaussianPrediction ProbabilisticEnsembleImpl::forward_normalized(const torch::Te
                                                                  const torch::Tensor& members) {
   auto layer = [&members](nn::EnsembleLinear& l, const torch::Tensor& h) {
     if (!members.defined()) return l->forward(h);
-    return torch::baddbmm(l->bias.index_select(0, members), h, l->weight.index_select(0, members));
+    return nn::baddbmm(l->bias.index_select(0, members), h, l->weight.index_select(0, members));
   };
   auto h = input;
   for (auto& l : hidden_) h = torch::silu(layer(l, h));

@@ -1,5 +1,6 @@
 #include "cdm/nn/ensemble_linear.h"
 
+#include "cdm/nn/gemm.h"
 #include "cdm/nn/init.h"
 
 namespace cdm::nn {
@@ -17,6 +18,6 @@ void EnsembleLinearImpl::reset_parameters() {
   bias.zero_();
 }
 
-torch::Tensor EnsembleLinearImpl::forward(const torch::Tensor& x) { return torch::baddbmm(bias, x, weight); }
+torch::Tensor EnsembleLinearImpl::forward(const torch::Tensor& x) { return nn::baddbmm(bias, x, weight); }
 
 }  // namespace cdm::nn

@@ -5,7 +5,7 @@
 
 namespace cdm::nn {
 
-// y_k = x_k W_k + b_k for k = 0..K-1 in one baddbmm. Input [K, B, in], output [K, B, out].
+// y_k = x_k W_k + b_k for k = 0..K-1 in one batched product (nn::baddbmm). Input [K, B, in], output [K, B, out].
 class EnsembleLinearImpl : public torch::nn::Module {
  public:
   EnsembleLinearImpl(int64_t members, int64_t in, int64_t out);

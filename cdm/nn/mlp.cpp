@@ -1,6 +1,7 @@
 #include "cdm/nn/mlp.h"
 
 #include "cdm/core/error.h"
+#include "cdm/nn/gemm.h"
 #include "cdm/nn/init.h"
 
 namespace cdm::nn {
@@ -10,7 +11,7 @@ torch::nn::Sequential make_mlp(const MlpShape& shape) {
   torch::nn::Sequential seq;
   int64_t width = shape.in;
   auto add_linear = [&](int64_t out) {
-    torch::nn::Linear lin(torch::nn::LinearOptions(width, out));
+    Linear lin(torch::nn::LinearOptions(width, out));
     xavier_uniform_(lin->weight, width, out);
     torch::NoGradGuard no_grad;
     lin->bias.zero_();
@@ -35,8 +36,8 @@ std::pair<torch::Tensor, torch::Tensor> mlp_forward_tangent(const torch::nn::Seq
   auto h = x, dh = dx;
   for (const auto& child : mlp->children()) {
     if (const auto* lin = child->as<torch::nn::Linear>()) {
-      h = torch::linear(h, lin->weight, lin->bias);
-      dh = torch::linear(dh, lin->weight);
+      h = nn::linear(h, lin->weight, lin->bias);
+      dh = nn::mm(dh, lin->weight.t());
     } else if (child->as<torch::nn::ReLU>() != nullptr) {
       h = torch::relu(h);
       dh = at::threshold_backward(dh, h, 0);
@@ -65,7 +66,7 @@ const torch::Tensor& MlpWorkspace::forward(const torch::nn::Sequential& mlp, con
           out.device() != h->device()) {
         out = torch::empty({rows, width}, h->options());
       }
-      torch::addmm_out(out, lin->bias, *h, lin->weight.t());
+      nn::linear_out(out, *h, lin->weight, lin->bias);
       h = &out;
     } else if (child->as<torch::nn::ReLU>() != nullptr && h != &x) {
       outputs_[layer - 1].relu_();

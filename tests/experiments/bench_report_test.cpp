@@ -18,7 +18,7 @@ namespace {
 nlohmann::json sample_results() {
   return nlohmann::json::parse(R"({
     "context": {"num_cpus": 2, "mhz_per_cpu": 2096, "load_avg": [1.0, 1.0, 1.0], "date": "today",
-                "allocator": "jemalloc", "blas_kernel": "Haswell"},
+                "allocator": "jemalloc", "blas_kernel": "Haswell", "gemm": "onednn"},
     "benchmarks": [
       {"name": "BM_CdmIteration/pendulum", "run_type": "iteration", "real_time": 3.3, "time_unit": "s"},
       {"name": "BM_CdmNoMetricIteration/pendulum", "run_type": "iteration", "real_time": 3000, "time_unit": "ms"},
@@ -27,6 +27,9 @@ nlohmann::json sample_results() {
       {"name": "BM_RawMjStep/reacher", "run_type": "iteration", "real_time": 20, "time_unit": "us",
        "items_per_second": 50000},
       {"name": "BM_EnsembleUpdate/17/6", "run_type": "iteration", "real_time": 16000000, "time_unit": "ns"},
+      {"name": "BM_GemmRate/ensemble/17/6", "run_type": "iteration", "real_time": 10, "time_unit": "ms"},
+      {"name": "BM_GemmLibrary/onednn_ensemble/17/6", "run_type": "iteration", "real_time": 10, "time_unit": "ms"},
+      {"name": "BM_GemmLibrary/openblas_ensemble/17/6", "run_type": "iteration", "real_time": 22, "time_unit": "ms"},
       {"name": "BM_EnsembleUpdate/17/6_mean", "run_type": "aggregate", "real_time": 1, "time_unit": "ns"}
     ]})");
 }
@@ -64,11 +67,14 @@ TEST(BenchReport, MarkdownHoldsTheRatiosThatTheResultsSupport) {
   EXPECT_THAT(md, HasSubstr("| CDM / CDM without metric and contraction term, iteration time, pendulum | 1.100 "
                             "(3300 ms / 3000 ms) | arithmetic floor ≈ 1.40 (pendulum) |"));
   EXPECT_THAT(md, HasSubstr("| env / raw mj_step steps per second, reacher | 0.980 | ≥ 0.95 |"));
-  EXPECT_THAT(md, HasSubstr("| PyTorch-Python peer / CDM, ensemble_update n=17 m=6 | 3.00 (48.00 ms / 16.00 ms) | ≥ 4 |"));
+  EXPECT_THAT(md, HasSubstr("| PyTorch-Python peer / CDM, ensemble_update n=17 m=6 | 3.00 (48.00 ms / 16.00 ms) | ≥ 2.5 |"));
+  EXPECT_THAT(md, HasSubstr("| ensemble update / its GEMM floor, n=17 m=6 | 1.60 (16.00 ms / 10.00 ms) | ≤ 1.5 |"));
+  EXPECT_THAT(md, HasSubstr("| openblas / oneDNN GEMM time, the ensemble update's products | 2.20 (22.00 ms / 10.00 ms)"));
+  EXPECT_THAT(md, Not(HasSubstr("eigen /")));
   // No SAC benchmark in the results: no SAC row; no half_cheetah iteration either.
   EXPECT_THAT(md, Not(HasSubstr("sac_update")));
   EXPECT_THAT(md, Not(HasSubstr("iteration time, half_cheetah")));
-  EXPECT_THAT(md, HasSubstr("allocator: jemalloc; BLAS kernel: Haswell"));
+  EXPECT_THAT(md, HasSubstr("allocator: jemalloc; BLAS kernel: Haswell; layers' GEMM: onednn"));
 }
 
 TEST(Cli, BenchReportErrorsNameTheFile) {

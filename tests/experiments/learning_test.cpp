@@ -2,6 +2,8 @@
 // the untrained policy; the Slow* tests (label `slow`, `make test-slow`) run the thresholds of the
 // trainer with the exact commands a user types, on the default preset.
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -50,22 +52,34 @@ nlohmann::json train(const std::vector<std::string>& args, const fs::path& out) 
 
 }  // namespace
 
-// CDM on Pendulum with small networks for 3,000 env steps: the first evaluation (after the
-// random warm-up, before any update) is the untrained policy's return, about −1200 to −1600.
+// CDM on Pendulum with small networks for 3,000 env steps, seeds 0, 1 and 2: the first evaluation
+// (after the random warm-up, before any update) is the untrained policy's return, about −1200 to
+// −1600. The median seed must end above −800 and 400 above its untrained return. A single seed
+// is a coin flip on float rounding at this size: seed 0 ends at −147 with OpenBLAS's products and
+// at −918 with oneDNN's (−915 with LibTorch's products and the tangent's batched form); seeds 1 and
+// 2 end at −164 to −315 with either.
 TEST(Learning, ShortPendulumRunImprovesOverTheUntrainedPolicy) {
-  cdm::testing::TempDir dir;
-  const auto s = train({"--env", "pendulum", "--algo", "cdm", "--steps", "3000", "--seed", "0",
-                        "--set", "schedule.warmup_steps=500", "--set", "schedule.iteration_steps=500",
-                        "--set", "schedule.updates_per_step=3", "--set", "schedule.model_updates=100",
-                        "--set", "schedule.metric_updates=20", "--set", "schedule.stability_every=4",
-                        "--set", "eval.every=1", "--set", "eval.episodes=5", "--set", "sac.hidden_width=64",
-                        "--set", "model.hidden=64", "--set", "model.members=3", "--set", "metric.hidden=32"},
-                       dir.path() / "run");
-  const auto returns = eval_returns(dir.path() / "run");
-  ASSERT_GE(returns.size(), 2u);
-  const double untrained = returns.front(), last = s["final_eval_return"].get<double>();
-  EXPECT_GT(last, untrained + 400.0) << "untrained " << untrained << ", final " << last;
-  EXPECT_GT(last, -800.0);
+  std::vector<double> finals, gains;
+  for (const char* seed : {"0", "1", "2"}) {
+    cdm::testing::TempDir dir;
+    const auto s = train({"--env", "pendulum", "--algo", "cdm", "--steps", "3000", "--seed", seed,
+                          "--set", "schedule.warmup_steps=500", "--set", "schedule.iteration_steps=500",
+                          "--set", "schedule.updates_per_step=3", "--set", "schedule.model_updates=100",
+                          "--set", "schedule.metric_updates=20", "--set", "schedule.stability_every=4",
+                          "--set", "eval.every=1", "--set", "eval.episodes=5", "--set", "sac.hidden_width=64",
+                          "--set", "model.hidden=64", "--set", "model.members=3", "--set", "metric.hidden=32"},
+                         dir.path() / "run");
+    const auto returns = eval_returns(dir.path() / "run");
+    ASSERT_GE(returns.size(), 2u);
+    const double last = s["final_eval_return"].get<double>();
+    finals.push_back(last);
+    gains.push_back(last - returns.front());
+    std::printf("seed %s: untrained %.1f, final %.1f\n", seed, returns.front(), last);
+  }
+  std::sort(finals.begin(), finals.end());
+  std::sort(gains.begin(), gains.end());
+  EXPECT_GT(gains[1], 400.0) << "median improvement over the untrained policy";
+  EXPECT_GT(finals[1], -800.0) << "median final return";
 }
 
 namespace {

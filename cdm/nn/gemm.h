@@ -1,0 +1,87 @@
+#pragma once
+// The matrix products of every network layer. On the CPU in float32 they run on oneDNN's sgemm,
+// which picks its kernels for the processor it finds (AVX-512 where there is one) and is twice as
+// fast as OpenBLAS's on the ensemble's shapes where OpenBLAS is held to its AVX2 kernels (README,
+// Performance); elsewhere (CUDA, float64, a build without oneDNN, CDM_GEMM=libtorch)
+// they are LibTorch's bmm / baddbmm / linear. All are differentiable to any order: the backward
+// passes are products of the same kind.
+
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+namespace cdm::nn {
+
+enum class GemmBackend { onednn, libtorch };
+
+// The backend in use: oneDNN when the build has it, unless the environment variable
+// CDM_GEMM=libtorch or set_gemm_backend chose LibTorch.
+GemmBackend gemm_backend();
+// Selects the backend for the process (the benchmarks compare the two). Selecting oneDNN in a
+// build without it is an error.
+void set_gemm_backend(GemmBackend backend);
+// Whether this build has oneDNN's sgemm.
+bool onednn_available();
+std::string to_string(GemmBackend backend);
+
+// a [M, P] · b [P, N] → [M, N]; either operand may be a transposed view.
+torch::Tensor mm(const torch::Tensor& a, const torch::Tensor& b);
+// a [K, M, P] · b [K, P, N] → [K, M, N]. Either operand may be a transposed view or broadcast over
+// the batch (expand: stride 0); the result is contiguous.
+torch::Tensor bmm(const torch::Tensor& a, const torch::Tensor& b);
+// bias + a · b, with bias broadcastable to [K, M, N] ([K, 1, N] for per-member layers).
+torch::Tensor baddbmm(const torch::Tensor& bias, const torch::Tensor& a, const torch::Tensor& b);
+// x [..., in] · weightᵀ + bias with weight [out, in], bias [out]: torch::nn::functional::linear.
+torch::Tensor linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias);
+
+// out ← bias + x · weightᵀ for x [B, in] into a preallocated out [B, out]; not differentiable (for
+// the acting path under NoGradGuard).
+void linear_out(torch::Tensor& out, const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias);
+
+// One sgemm call of the oneDNN path: batch matrices C[m, n] = op(A)[m, k] · op(B)[k, n] (+ C).
+struct GemmCall {
+  char trans_a = 'N', trans_b = 'N';
+  int64_t batch = 1, m = 0, n = 0, k = 0;
+  bool accumulate = false;
+  double flops() const { return 2.0 * static_cast<double>(batch * m * n * k); }
+};
+
+// Records the oneDNN products the calling thread makes while it lives (the benchmarks' floor:
+// what one update asks of the GEMM kernels). Products on LibTorch's path are not recorded.
+class GemmRecorder {
+ public:
+  GemmRecorder();
+  ~GemmRecorder();
+  GemmRecorder(const GemmRecorder&) = delete;
+  GemmRecorder& operator=(const GemmRecorder&) = delete;
+  const std::vector<GemmCall>& calls() const { return calls_; }
+  double flops() const;
+
+ private:
+  std::vector<GemmCall> calls_;
+  std::vector<GemmCall>* previous_;
+};
+
+// Runs recorded calls again on buffers of its own with oneDNN's sgemm: the same shapes, layouts
+// and kernels without anything around them.
+class GemmReplay {
+ public:
+  explicit GemmReplay(std::vector<GemmCall> calls);
+  void run();
+
+ private:
+  std::vector<GemmCall> calls_;
+  std::vector<float> a_, b_, c_;
+};
+
+// torch::nn::Linear whose forward is linear() above: the same parameters, names and initialisation,
+// so code that finds layers with `as<torch::nn::Linear>()` and checkpoints see no difference.
+class LinearImpl : public torch::nn::LinearImpl {
+ public:
+  using torch::nn::LinearImpl::LinearImpl;
+  torch::Tensor forward(const torch::Tensor& x) { return nn::linear(x, weight, bias); }
+};
+TORCH_MODULE(Linear);
+
+}  // namespace cdm::nn

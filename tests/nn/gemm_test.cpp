@@ -1,0 +1,124 @@
+#include <gtest/gtest.h>
+
+#include "cdm/core/error.h"
+#include "cdm/core/random.h"
+#include "cdm/nn/gemm.h"
+
+using namespace cdm;
+
+namespace {
+
+// The backend for one test, restored afterwards.
+class BackendScope {
+ public:
+  explicit BackendScope(nn::GemmBackend b) : saved_(nn::gemm_backend()) { nn::set_gemm_backend(b); }
+  ~BackendScope() { nn::set_gemm_backend(saved_); }
+
+ private:
+  nn::GemmBackend saved_;
+};
+
+bool close(const torch::Tensor& a, const torch::Tensor& b, double tol = 1e-4) {
+  return a.sizes() == b.sizes() && torch::allclose(a, b, tol, tol);
+}
+
+// Values, gradients and a second-order gradient (of the squared first-order gradient) of
+// f(bias, a, b) against LibTorch's reference g with the same inputs.
+template <class F, class G>
+void expect_same_to_second_order(F f, G g, const torch::Tensor& bias, const torch::Tensor& a, const torch::Tensor& b) {
+  auto run = [&](auto fn) {
+    auto bi = bias.detach().clone().requires_grad_(true), ai = a.detach().clone().requires_grad_(true),
+         bb = b.detach().clone().requires_grad_(true);
+    const auto y = fn(bi, ai, bb);
+    const auto w = torch::linspace(-1, 1, y.numel()).view(y.sizes());
+    const auto grads = torch::autograd::grad({(y * w).sum()}, {bi, ai, bb}, {}, /*retain_graph=*/true,
+                                             /*create_graph=*/true);
+    const auto second = torch::autograd::grad({grads[1].pow(2).sum() + grads[2].pow(2).sum()}, {ai, bb});
+    return std::vector<torch::Tensor>{y, grads[0], grads[1], grads[2], second[0], second[1]};
+  };
+  const auto got = run(f), want = run(g);
+  const char* names[] = {"value", "d bias", "d a", "d b", "d² a", "d² b"};
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_TRUE(close(got[i], want[i])) << names[i];
+}
+
+}  // namespace
+
+TEST(Gemm, TheBuildHasOneDnnAndUsesItByDefault) {
+  // The project's setup installs libdnnl-dev; a build without it would quietly lose the fast path.
+  ASSERT_TRUE(nn::onednn_available());
+  EXPECT_EQ(nn::gemm_backend(), nn::GemmBackend::onednn);
+  EXPECT_EQ(nn::to_string(nn::gemm_backend()), "onednn");
+}
+
+TEST(Gemm, BaddbmmEqualsLibTorchInValuesAndGradientsToSecondOrder) {
+  seed_torch(0);
+  const auto bias = torch::randn({5, 1, 7}), a = torch::randn({5, 9, 4}), b = torch::randn({5, 4, 7});
+  expect_same_to_second_order([](auto bi, auto x, auto w) { return nn::baddbmm(bi, x, w); },
+                              [](auto bi, auto x, auto w) { return torch::baddbmm(bi, x, w); }, bias, a, b);
+}
+
+TEST(Gemm, LinearEqualsLibTorchInValuesAndGradientsToSecondOrder) {
+  seed_torch(1);
+  const auto bias = torch::randn({6}), x = torch::randn({11, 3}), w = torch::randn({6, 3});
+  expect_same_to_second_order([](auto bi, auto in, auto wt) { return nn::linear(in, wt, bi); },
+                              [](auto bi, auto in, auto wt) { return torch::nn::functional::linear(in, wt, bi); },
+                              bias, x, w);
+  // Inputs with more leading dims are flattened and restored.
+  const auto x3 = torch::randn({2, 4, 3});
+  EXPECT_TRUE(close(nn::linear(x3, w, bias), torch::nn::functional::linear(x3, w, bias)));
+}
+
+TEST(Gemm, TransposedBroadcastAndStridedOperandsAndEmptySizes) {
+  seed_torch(2);
+  const auto a2 = torch::randn({6, 4});
+  const auto a = a2.unsqueeze(0).expand({3, -1, -1});           // batch stride 0
+  const auto bt = torch::randn({3, 5, 4}).transpose(1, 2);       // [3, 4, 5], transposed layout
+  const auto sliced = torch::randn({3, 4, 10}).slice(2, 0, 10, 2);  // neither layout: copied
+  EXPECT_TRUE(close(nn::bmm(a, bt), torch::bmm(a, bt)));
+  EXPECT_TRUE(close(nn::bmm(a, sliced), torch::bmm(a, sliced)));
+  EXPECT_TRUE(close(nn::mm(a2.t(), a2), torch::mm(a2.t(), a2)));
+  // The gradient of an expanded operand sums over the batch, as autograd's expand does.
+  auto leaf = a2.clone().requires_grad_(true);
+  nn::bmm(leaf.unsqueeze(0).expand({3, -1, -1}), bt).sum().backward();
+  auto ref = a2.clone().requires_grad_(true);
+  torch::bmm(ref.unsqueeze(0).expand({3, -1, -1}), bt).sum().backward();
+  EXPECT_TRUE(close(leaf.grad(), ref.grad()));
+  // An empty inner size gives the bias; an empty batch an empty result.
+  const auto bias = torch::randn({2, 1, 3});
+  EXPECT_TRUE(close(nn::baddbmm(bias, torch::zeros({2, 4, 0}), torch::zeros({2, 0, 3})), bias.expand({2, 4, 3})));
+  EXPECT_EQ(nn::bmm(torch::zeros({0, 4, 2}), torch::zeros({0, 2, 3})).sizes(), (std::vector<int64_t>{0, 4, 3}));
+}
+
+TEST(Gemm, LinearOutWritesIntoItsBufferAndLinearModuleIsATorchLinear) {
+  seed_torch(3);
+  const auto x = torch::randn({1, 8}), w = torch::randn({5, 8}), bias = torch::randn({5});
+  auto out = torch::empty({1, 5});
+  const auto* before = out.data_ptr<float>();
+  nn::linear_out(out, x, w, bias);
+  EXPECT_EQ(out.data_ptr<float>(), before);
+  EXPECT_TRUE(close(out, torch::nn::functional::linear(x, w, bias)));
+
+  nn::Linear layer(torch::nn::LinearOptions(8, 5));
+  torch::nn::Sequential seq(layer);
+  EXPECT_NE(seq[0]->as<torch::nn::Linear>(), nullptr);
+  EXPECT_TRUE(close(seq->forward(x), torch::nn::functional::linear(x, layer->weight, layer->bias)));
+  EXPECT_EQ(layer->named_parameters().keys(), (std::vector<std::string>{"weight", "bias"}));
+}
+
+TEST(Gemm, LibTorchBackendDoubleAndBadShapes) {
+  seed_torch(4);
+  const auto a = torch::randn({2, 3, 4}), b = torch::randn({2, 4, 5});
+  const auto fast = nn::bmm(a, b);
+  {
+    BackendScope scope(nn::GemmBackend::libtorch);
+    EXPECT_EQ(nn::gemm_backend(), nn::GemmBackend::libtorch);
+    EXPECT_TRUE(close(nn::bmm(a, b), fast));
+  }
+  EXPECT_EQ(nn::gemm_backend(), nn::GemmBackend::onednn);
+  // float64 takes LibTorch's path (exact against its own bmm).
+  EXPECT_TRUE(torch::equal(nn::bmm(a.to(torch::kDouble), b.to(torch::kDouble)),
+                           torch::bmm(a.to(torch::kDouble), b.to(torch::kDouble))));
+  EXPECT_THROW(nn::bmm(a, a), Error);
+  EXPECT_THROW(nn::bmm(a[0], b[0]), Error);
+  EXPECT_THROW(nn::bmm(a, torch::randn({3, 4, 5})), Error);
+}
