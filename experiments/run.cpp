@@ -27,6 +27,7 @@
 #include "cdm/core/random.h"
 #include "cdm/core/stop_signals.h"
 #include "cdm/core/version.h"
+#include "cdm/nn/gemm.h"
 #include "experiments/algorithms.h"
 #include "experiments/metrics_file.h"
 #include "experiments/presets.h"
@@ -337,7 +338,9 @@ void SummaryFile::write(const agents::RunConfig& config, const torch::Device& de
   if (!error.empty()) j["error"] = error;
   j["device"] = device.str();
   j["threads"] = config.threads;
-  j["runtime"] = {{"allocator", runtime_settings().allocator}, {"blas_kernel", runtime_settings().blas_kernel}};
+  j["runtime"] = {{"allocator", runtime_settings().allocator},
+                  {"blas_kernel", runtime_settings().blas_kernel},
+                  {"gemm", nn::to_string(nn::gemm_backend())}};
   j["versions"] = {{"cdm", CDM_VERSION}, {"libtorch", torch_version()}, {"full", version_string()}};
   write_text_atomic(path, j.dump(2) + "\n");
 }

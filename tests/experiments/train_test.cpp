@@ -83,6 +83,7 @@ TEST(TrainRun, WritesTheRunDirectory) {
   EXPECT_DOUBLE_EQ(j["final_eval_return"].get<double>(), s.final_return);
   EXPECT_TRUE(j.contains("versions"));
   EXPECT_EQ(j["device"], "cpu");
+  EXPECT_EQ(j["runtime"]["gemm"], "onednn");  // which products the run's layers used
   // The resolved config reloads to the same values.
   const auto back = experiments::load_run_config(dir.string());
   EXPECT_EQ(back.settings<agents::CdmSettings>().schedule.iteration_steps, 100);
