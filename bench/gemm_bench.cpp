@@ -59,12 +59,6 @@ std::vector<nn::GemmCall> calls_for(const std::string& update, int64_t n, int64_
   return update == "ensemble" ? ensemble_update_calls(n, m) : sac_update_calls(n, m);
 }
 
-double total_flops(const std::vector<nn::GemmCall>& calls) {
-  double f = 0;
-  for (const auto& c : calls) f += c.flops();
-  return f;
-}
-
 void set_counters(benchmark::State& state, double flops) {
   state.counters["flops"] = flops;
   state.counters["GFLOP_per_s"] =
@@ -80,7 +74,7 @@ void BM_GemmRate(benchmark::State& state, const std::string& update) {
     replay.run();
     benchmark::ClobberMemory();
   }
-  set_counters(state, total_flops(calls));
+  set_counters(state, nn::total_flops(calls));
 }
 BENCHMARK_CAPTURE(BM_GemmRate, ensemble, std::string("ensemble"))->Args({17, 6})->Args({3, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GemmRate, sac, std::string("sac"))->Args({17, 6})->Args({3, 1})->Unit(benchmark::kMillisecond);
@@ -161,7 +155,7 @@ void BM_GemmLibrary(benchmark::State& state, const std::string& library, const s
     run();
     benchmark::ClobberMemory();
   }
-  set_counters(state, total_flops(calls));
+  set_counters(state, nn::total_flops(calls));
 }
 BENCHMARK_CAPTURE(BM_GemmLibrary, openblas_ensemble, std::string("openblas"), std::string("ensemble"))
     ->Args({17, 6})->Unit(benchmark::kMillisecond);

@@ -3,6 +3,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <exception>
+
 #include "cdm/core/device.h"
 #include "cdm/core/logging.h"
 #include "cdm/nn/gemm.h"
@@ -14,6 +17,12 @@ int main(int argc, char** argv) {
   cdm::set_threads(1);
   benchmark::AddCustomContext("allocator", runtime.allocator);
   benchmark::AddCustomContext("blas_kernel", runtime.blas_kernel.empty() ? "not OpenBLAS" : runtime.blas_kernel);
+  try {
+    cdm::nn::check_gemm_environment();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
   benchmark::AddCustomContext("gemm", cdm::nn::to_string(cdm::nn::gemm_backend()));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -10,6 +10,7 @@
 #include "cdm/core/error.h"
 #include "cdm/core/logging.h"
 #include "cdm/core/version.h"
+#include "cdm/nn/gemm.h"
 #include "experiments/commands/commands.h"
 #include "experiments/version_info.h"
 
@@ -55,6 +56,7 @@ int cdm_main(int argc, const char* const* argv, std::ostream& out, std::ostream&
   }
 
   try {
+    nn::check_gemm_environment();
     init_logging(log_level);
     return action ? action(out) : 0;
   } catch (const InterruptedError& e) {

@@ -56,8 +56,7 @@ bool describe(const Tensor& t, MatrixView& v) {
   v.batch_stride = d == 3 && t.size(0) > 1 ? t.stride(0) : 0;
   if (sc == 1 && (rows <= 1 || sr >= cols)) {
     v.trans = 'N';
-    v.ld = std::max<int64_t>({sr, cols, 1});
-    if (rows <= 1) v.ld = std::max<int64_t>(cols, 1);
+    v.ld = rows <= 1 ? std::max<int64_t>(cols, 1) : sr;
     return true;
   }
   if (sr == 1 && (cols <= 1 || sc >= rows)) {
@@ -165,9 +164,9 @@ Tensor product(const Tensor& a, const Tensor& b) {
 GemmRecorder::GemmRecorder() : previous_(t_recorder) { t_recorder = &calls_; }
 GemmRecorder::~GemmRecorder() { t_recorder = previous_; }
 
-double GemmRecorder::flops() const {
+double total_flops(const std::vector<GemmCall>& calls) {
   double total = 0;
-  for (const auto& c : calls_) total += c.flops();
+  for (const auto& c : calls) total += c.flops();
   return total;
 }
 
@@ -211,6 +210,18 @@ bool onednn_available() {
 #else
   return false;
 #endif
+}
+
+void check_gemm_environment() {
+  const char* env = std::getenv("CDM_GEMM");
+  if (env == nullptr) return;
+  const std::string value(env);
+  if (value == "libtorch") return;
+  if (value == "onednn") {
+    if (!onednn_available()) throw InputError("CDM_GEMM=onednn: this build has no oneDNN (install libdnnl-dev and rebuild)");
+    return;
+  }
+  throw InputError("CDM_GEMM: unknown value '" + value + "' (expected onednn or libtorch)");
 }
 
 std::string to_string(GemmBackend backend) { return backend == GemmBackend::onednn ? "onednn" : "libtorch"; }

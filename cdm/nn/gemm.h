@@ -24,6 +24,9 @@ void set_gemm_backend(GemmBackend backend);
 // Whether this build has oneDNN's sgemm.
 bool onednn_available();
 std::string to_string(GemmBackend backend);
+// Throws InputError when the environment variable CDM_GEMM is set to anything but `onednn` or
+// `libtorch`, or to `onednn` in a build without it (the programs call it first).
+void check_gemm_environment();
 
 // a [M, P] · b [P, N] → [M, N]; either operand may be a transposed view.
 torch::Tensor mm(const torch::Tensor& a, const torch::Tensor& b);
@@ -47,6 +50,9 @@ struct GemmCall {
   double flops() const { return 2.0 * static_cast<double>(batch * m * n * k); }
 };
 
+// Floating-point operations of the calls together.
+double total_flops(const std::vector<GemmCall>& calls);
+
 // Records the oneDNN products the calling thread makes while it lives (the benchmarks' floor:
 // what one update asks of the GEMM kernels). Products on LibTorch's path are not recorded.
 class GemmRecorder {
@@ -56,7 +62,6 @@ class GemmRecorder {
   GemmRecorder(const GemmRecorder&) = delete;
   GemmRecorder& operator=(const GemmRecorder&) = delete;
   const std::vector<GemmCall>& calls() const { return calls_; }
-  double flops() const;
 
  private:
   std::vector<GemmCall> calls_;

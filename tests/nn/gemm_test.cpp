@@ -1,3 +1,7 @@
+#include <cstdlib>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "cdm/core/error.h"
@@ -46,8 +50,62 @@ void expect_same_to_second_order(F f, G g, const torch::Tensor& bias, const torc
 TEST(Gemm, TheBuildHasOneDnnAndUsesItByDefault) {
   // The project's setup installs libdnnl-dev; a build without it would quietly lose the fast path.
   ASSERT_TRUE(nn::onednn_available());
+  if (std::getenv("CDM_GEMM") != nullptr) GTEST_SKIP() << "CDM_GEMM is set in the environment";
   EXPECT_EQ(nn::gemm_backend(), nn::GemmBackend::onednn);
   EXPECT_EQ(nn::to_string(nn::gemm_backend()), "onednn");
+}
+
+TEST(Gemm, AnUnknownCdmGemmValueIsAnInputError) {
+  const char* before = std::getenv("CDM_GEMM");
+  const std::string saved = before == nullptr ? "" : before;
+  setenv("CDM_GEMM", "fast", 1);
+  try {
+    nn::check_gemm_environment();
+    ADD_FAILURE() << "no error for CDM_GEMM=fast";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("CDM_GEMM: unknown value 'fast'"), std::string::npos) << e.what();
+  }
+  setenv("CDM_GEMM", "libtorch", 1);
+  EXPECT_NO_THROW(nn::check_gemm_environment());
+  setenv("CDM_GEMM", "onednn", 1);
+  EXPECT_NO_THROW(nn::check_gemm_environment());
+  if (before == nullptr) {
+    unsetenv("CDM_GEMM");
+  } else {
+    setenv("CDM_GEMM", saved.c_str(), 1);
+  }
+}
+
+TEST(Gemm, TheRecorderHoldsEachProductAndTheReplayRunsThem) {
+  BackendScope scope(nn::GemmBackend::onednn);
+  seed_torch(5);
+  const auto bias = torch::randn({3, 1, 4}), x = torch::randn({3, 8, 2}), w = torch::randn({3, 2, 4});
+  std::vector<nn::GemmCall> calls;
+  {
+    nn::GemmRecorder outer;
+    {
+      nn::GemmRecorder inner;
+      nn::bmm(x, w);
+      ASSERT_EQ(inner.calls().size(), 1u);
+    }
+    auto wt = w.clone().requires_grad_(true);
+    nn::baddbmm(bias, x, wt).sum().backward();  // forward, then dW = xᵀ·g
+    calls = outer.calls();
+  }
+  ASSERT_EQ(calls.size(), 2u);  // the inner recorder's call is not the outer's
+  EXPECT_EQ(calls[0].batch, 3);
+  EXPECT_EQ(calls[0].m, 8);
+  EXPECT_EQ(calls[0].n, 4);
+  EXPECT_EQ(calls[0].k, 2);
+  EXPECT_TRUE(calls[0].accumulate);
+  EXPECT_EQ(calls[1].trans_a, 'T');
+  EXPECT_EQ(calls[1].m, 2);
+  EXPECT_EQ(calls[1].k, 8);
+  EXPECT_FALSE(calls[1].accumulate);
+  EXPECT_DOUBLE_EQ(nn::total_flops(calls), 2.0 * 3 * (8 * 4 * 2 + 2 * 4 * 8));
+  nn::bmm(x, w);  // no recorder alive: nothing is recorded anywhere
+  nn::GemmReplay replay(calls);
+  EXPECT_NO_THROW(replay.run());
 }
 
 TEST(Gemm, BaddbmmEqualsLibTorchInValuesAndGradientsToSecondOrder) {
@@ -106,6 +164,7 @@ TEST(Gemm, LinearOutWritesIntoItsBufferAndLinearModuleIsATorchLinear) {
 }
 
 TEST(Gemm, LibTorchBackendDoubleAndBadShapes) {
+  BackendScope onednn(nn::GemmBackend::onednn);  // whatever CDM_GEMM says
   seed_torch(4);
   const auto a = torch::randn({2, 3, 4}), b = torch::randn({2, 4, 5});
   const auto fast = nn::bmm(a, b);
