@@ -5,8 +5,10 @@ cdm_warnings(cdm_bench)
 target_precompile_headers(cdm_bench PRIVATE <torch/torch.h> <benchmark/benchmark.h> <vector> <string>)
 cdm_link_allocator(cdm_bench)
 
-# The benchmarks as a smoke test of the fast suite: one short run of each, so they cannot rot.
+# The benchmarks as a smoke test of the fast suite: one short run of each, so they cannot rot. MBPO's
+# published schedule per 1,000 env steps (BM_TrainSteps/mbpo, minutes each) is left out: its code is
+# BM_TrainSteps' for SAC and CDM, and BM_MbpoIteration runs MBPO's.
 if(CDM_BUILD_TESTS)
-  add_test(NAME bench.smoke COMMAND cdm_bench --benchmark_min_time=0.001)
+  add_test(NAME bench.smoke COMMAND cdm_bench --benchmark_min_time=0.001 --benchmark_filter=-BM_TrainSteps/mbpo)
   set_tests_properties(bench.smoke PROPERTIES LABELS "fast" TIMEOUT 600)
 endif()

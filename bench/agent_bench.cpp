@@ -9,10 +9,12 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
 #include "baselines/mbpo/mbpo.h"
+#include "cdm/core/config.h"
 #include "baselines/pets/pets.h"
 #include "cdm/agents/cdm_agent.h"
 #include "experiments/algorithms.h"
@@ -103,5 +105,54 @@ BENCHMARK_CAPTURE(BM_MbpoIteration, half_cheetah, std::string("half_cheetah"))
 BENCHMARK_CAPTURE(BM_PetsPlan, cartpole_continuous, std::string("cartpole_continuous"))
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PetsPlan, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kMillisecond);
+
+// Each algorithm as published (Table 3's comparison): wall time per 1,000 env steps of training —
+// collection and every update of the schedule, evaluation left out — for SAC and CDM under the
+// paper's protocol and MBPO at its published schedule (`paper` presets). It measures the first
+// whole iterations after the warm-up that take at least 1,000 env steps (MBPO: 4 iterations of 250
+// steps with a model fit each; CDM and SAC: one iteration of 10 episodes) and reports their time
+// scaled to 1,000 steps. The warm-up is not timed. One measurement per benchmark: an MBPO
+// measurement is minutes of CPU.
+int64_t warmup_steps(agents::RunConfig& c) {
+  for (const auto& [key, value] : config::values(c)) {
+    if (key == "schedule.warmup_steps") return std::stoll(value);
+  }
+  return 0;
+}
+
+void BM_TrainSteps(benchmark::State& state, const std::string& algo, const std::string& env) {
+  at::set_num_threads(1);
+  auto c = experiments::make_run_config(algo);
+  c.env.name = env;
+  experiments::apply_preset(c, "paper", env);
+  c.device = "cpu";
+  c.steps = 100000000;
+  const int64_t warmup = warmup_steps(c);
+  const auto agent = experiments::make_algorithm(algo, c, torch::kCPU);
+  while (agent->env_steps() < warmup) agent->iterate();
+  int64_t steps = 0;
+  for (auto _ : state) {
+    const int64_t before = agent->env_steps();
+    const auto start = std::chrono::steady_clock::now();
+    while (agent->env_steps() - before < 1000) agent->iterate();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    steps = agent->env_steps() - before;
+    state.SetIterationTime(seconds * 1000.0 / static_cast<double>(steps));
+  }
+  state.counters["env_steps_timed"] = static_cast<double>(steps);
+}
+
+BENCHMARK_CAPTURE(BM_TrainSteps, sac/pendulum, std::string("sac"), std::string("pendulum"))
+    ->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrainSteps, mbpo/pendulum, std::string("mbpo"), std::string("pendulum"))
+    ->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrainSteps, cdm/pendulum, std::string("cdm"), std::string("pendulum"))
+    ->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrainSteps, sac/half_cheetah, std::string("sac"), std::string("half_cheetah"))
+    ->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrainSteps, mbpo/half_cheetah, std::string("mbpo"), std::string("half_cheetah"))
+    ->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrainSteps, cdm/half_cheetah, std::string("cdm"), std::string("half_cheetah"))
+    ->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

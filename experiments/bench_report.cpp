@@ -58,7 +58,10 @@ std::map<std::string, BenchTiming> bench_timings(const nlohmann::json& results) 
     BenchTiming t;
     t.ms = to_ms(b["real_time"].get<double>(), b["time_unit"].get<std::string>());
     t.items_per_second = b.value("items_per_second", 0.0);
-    r[b["name"].get<std::string>()] = t;
+    // Run options that Google Benchmark appends to a name (`Iterations(1)`, `UseManualTime()`)
+    // are not part of what is measured.
+    static const std::regex options(R"(/(iterations:\d+|manual_time|real_time|process_time))");
+    r[std::regex_replace(b["name"].get<std::string>(), options, "")] = t;
   }
   return r;
 }
@@ -77,6 +80,25 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
                       fmt::format("{:.3f} ({:.0f} ms / {:.0f} ms)", t.at(cdm).ms / t.at(bare).ms, t.at(cdm).ms,
                                   t.at(bare).ms),
                       "arithmetic floor ≈ 1.40 (pendulum)"});
+    }
+  }
+  // Each algorithm as published, per 1,000 env steps (the paper's Table 3 on an RTX 3090 gives
+  // MBPO 1.62x SAC and CDM 1.23x MBPO over 500k steps).
+  for (const char* env : {"pendulum", "half_cheetah"}) {
+    const std::string cdm = fmt::format("BM_TrainSteps/cdm/{}", env);
+    const std::string mbpo = fmt::format("BM_TrainSteps/mbpo/{}", env);
+    const std::string sac = fmt::format("BM_TrainSteps/sac/{}", env);
+    if (has(cdm) && has(mbpo)) {
+      rows.push_back({fmt::format("CDM / MBPO, training time per 1,000 env steps at their presets, {}", env),
+                      fmt::format("{:.4g} ({:.4g} s / {:.4g} s)", t.at(cdm).ms / t.at(mbpo).ms, t.at(cdm).ms / 1e3,
+                                  t.at(mbpo).ms / 1e3),
+                      "≤ 1.23 (paper, RTX 3090: 1.23)"});
+    }
+    if (has(mbpo) && has(sac)) {
+      rows.push_back({fmt::format("MBPO / SAC, training time per 1,000 env steps at their presets, {}", env),
+                      fmt::format("{:.4g} ({:.4g} s / {:.4g} s)", t.at(mbpo).ms / t.at(sac).ms, t.at(mbpo).ms / 1e3,
+                                  t.at(sac).ms / 1e3),
+                      "paper, RTX 3090: 1.62"});
     }
   }
   // Each update against its GEMM floor: the same products alone (BM_GemmRate replays them).

@@ -53,7 +53,7 @@ void ContractionMetricImpl::check_width(const torch::Tensor& x) const {
 }
 
 torch::Tensor ContractionMetricImpl::packed_factor(const torch::Tensor& x) {
-  const auto z = net_->forward((x - in_mean) / in_std);
+  const auto z = nn::mlp_forward(net_, (x - in_mean) / in_std);
   if (tril_flat_.device() != z.device()) {
     tril_flat_ = tril_flat_.to(z.device());
     tril_row_ = tril_row_.to(z.device());

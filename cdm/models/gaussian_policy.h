@@ -36,6 +36,12 @@ class GaussianPolicyImpl : public torch::nn::Module {
   std::pair<torch::Tensor, torch::Tensor> distribution(const torch::Tensor& obs);
   // Draws a = c + s·tanh(mean + std·ε), ε ~ N(0, I) from LibTorch's generator; differentiable in the parameters.
   PolicySample sample(const torch::Tensor& obs);
+  // The sample for the network's outputs: mean and unclamped log-std [B, m] and ε [B, m]. On float32
+  // CPU tensors one autograd node (one loop each way); otherwise, and for composite_sample_from(),
+  // the tensor ops. Both agree in values and gradients of any order.
+  PolicySample sample_from(const torch::Tensor& mean, const torch::Tensor& raw_log_std, const torch::Tensor& eps);
+  PolicySample composite_sample_from(const torch::Tensor& mean, const torch::Tensor& raw_log_std,
+                                     const torch::Tensor& eps);
   // The deterministic (mean) action c + s·tanh(mean).
   torch::Tensor mean_action(const torch::Tensor& obs);
 

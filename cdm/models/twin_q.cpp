@@ -20,8 +20,7 @@ TwinQImpl::TwinQImpl(const TwinQOptions& o) : options_(o) {
 torch::Tensor TwinQImpl::forward(const torch::Tensor& obs, const torch::Tensor& act) {
   auto h = torch::cat({obs, act}, -1).unsqueeze(0).expand({2, -1, -1});
   for (size_t i = 0; i < layers_.size(); ++i) {
-    h = layers_[i]->forward(h);
-    if (i + 1 < layers_.size()) h = torch::relu(h);
+    h = i + 1 < layers_.size() ? layers_[i]->forward_relu(h) : layers_[i]->forward(h);
   }
   return h.squeeze(-1);
 }

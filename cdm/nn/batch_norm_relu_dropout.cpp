@@ -5,10 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <mutex>
-#include <vector>
 
 #include "cdm/core/error.h"
-#include "cdm/core/random.h"
 
 namespace cdm::nn {
 namespace {
@@ -16,11 +14,28 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-// The dropout mask comes from a cdm::Rng seeded from LibTorch's generator.
-uint64_t draw_seed() {
+// The dropout mask is a counter-based hash of each element's index under a key drawn from
+// LibTorch's generator (seeded runs repeat their masks): stateless, so the mask is computed inside
+// the vectorised forward loop instead of drawn serially into a buffer.
+uint64_t draw_key() {
   auto gen = at::detail::getDefaultCPUGenerator();
   std::lock_guard<std::mutex> lock(gen.mutex());
   return gen.get<at::CPUGeneratorImpl>()->random64();
+}
+
+// murmur3's 32-bit finaliser: a bijection in which every input bit affects every output bit.
+inline uint32_t fmix32(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x85ebca6bu;
+  x ^= x >> 13;
+  x *= 0xc2b2ae35u;
+  x ^= x >> 16;
+  return x;
+}
+
+// 32 uniform bits for element `index` under `key` (two rounds, each with one half of the key).
+inline uint32_t dropout_bits(uint32_t index, uint64_t key) {
+  return fmix32(fmix32(index * 0x9e3779b9u + static_cast<uint32_t>(key)) ^ static_cast<uint32_t>(key >> 32));
 }
 
 // Per member k: mean and inverse std over the B rows of the [B, W] block.
@@ -49,18 +64,22 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void batch_stats(co
   }
 }
 
-// y = relu(gamma * (h - mean) * invstd + beta) * keep * scale, keep from 16-bit random draws.
+// y = relu(gamma * (h - mean) * invstd + beta) * keep * scale; element e of the block (index
+// first + e) is dropped when its 32 random bits fall below `drop_below` (= p · 2³²).
 __attribute__((target_clones("avx512f", "avx2", "default"))) void forward_block(
     const float* __restrict h, const float* __restrict mean, const float* __restrict invstd,
-    const float* __restrict gamma, const float* __restrict beta, const uint16_t* __restrict draws, uint32_t drop_below,
+    const float* __restrict gamma, const float* __restrict beta, uint64_t key, uint32_t first, uint64_t drop_below,
     float scale, int64_t B, int64_t W, float* __restrict y) {
+  const uint32_t threshold = static_cast<uint32_t>(drop_below > 0xFFFFFFFFull ? 0xFFFFFFFFull : drop_below);
+  const bool drop = drop_below > 0;
   for (int64_t b = 0; b < B; ++b) {
     const float* row = h + b * W;
-    const uint16_t* d = draws + b * W;
     float* out = y + b * W;
+    const uint32_t row_first = first + static_cast<uint32_t>(b * W);
     for (int64_t w = 0; w < W; ++w) {
       const float z = gamma[w] * (row[w] - mean[w]) * invstd[w] + beta[w];
-      const float keep = d[w] >= drop_below ? scale : 0.0f;
+      const bool kept = !drop || dropout_bits(row_first + static_cast<uint32_t>(w), key) >= threshold;
+      const float keep = kept ? scale : 0.0f;
       out[w] = z > 0.0f ? z * keep : 0.0f;
     }
   }
@@ -102,26 +121,16 @@ class Node : public torch::autograd::Function<Node> {
     const int64_t K = h.size(0), B = h.size(1), W = h.size(2);
     auto y = torch::empty_like(h);
     auto mean = torch::empty({K, 1, W}, h.options()), var = torch::empty_like(mean), invstd = torch::empty_like(mean);
-    // 16-bit uniform draws: element dropped when its draw < p·65536.
-    std::vector<uint16_t> draws(static_cast<size_t>(B * W));
-    const uint32_t drop_below = static_cast<uint32_t>(std::llround(p * 65536.0));
+    const uint64_t drop_below = static_cast<uint64_t>(std::llround(p * 4294967296.0));
     const float scale = p > 0.0 ? static_cast<float>(1.0 / (1.0 - p)) : 1.0f;
-    Rng rng(draw_seed());
+    const uint64_t key = drop_below > 0 ? draw_key() : 0;
     for (int64_t k = 0; k < K; ++k) {
-      if (drop_below > 0) {
-        for (size_t i = 0; i < draws.size(); i += 4) {
-          const uint64_t r = rng.next();
-          for (size_t j = 0; j < 4 && i + j < draws.size(); ++j) draws[i + j] = static_cast<uint16_t>(r >> (16 * j));
-        }
-      } else {
-        std::fill(draws.begin(), draws.end(), uint16_t{0xFFFF});
-      }
       const float* hk = h.data_ptr<float>() + k * B * W;
       float* mk = mean.data_ptr<float>() + k * W;
       float* ik = invstd.data_ptr<float>() + k * W;
       batch_stats(hk, B, W, static_cast<float>(eps), mk, var.data_ptr<float>() + k * W, ik);
-      forward_block(hk, mk, ik, gamma.data_ptr<float>() + k * W, beta.data_ptr<float>() + k * W, draws.data(),
-                    drop_below, scale, B, W, y.data_ptr<float>() + k * B * W);
+      forward_block(hk, mk, ik, gamma.data_ptr<float>() + k * W, beta.data_ptr<float>() + k * W, key,
+                    static_cast<uint32_t>(k * B * W), drop_below, scale, B, W, y.data_ptr<float>() + k * B * W);
     }
     ctx->save_for_backward({h, gamma, y, mean, invstd});
     ctx->saved_data["scale"] = static_cast<double>(scale);

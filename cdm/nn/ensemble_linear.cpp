@@ -19,5 +19,6 @@ void EnsembleLinearImpl::reset_parameters() {
 }
 
 torch::Tensor EnsembleLinearImpl::forward(const torch::Tensor& x) { return nn::baddbmm(bias, x, weight); }
+torch::Tensor EnsembleLinearImpl::forward_relu(const torch::Tensor& x) { return nn::baddbmm_relu(bias, x, weight); }
 
 }  // namespace cdm::nn

@@ -10,6 +10,8 @@ class EnsembleLinearImpl : public torch::nn::Module {
  public:
   EnsembleLinearImpl(int64_t members, int64_t in, int64_t out);
   torch::Tensor forward(const torch::Tensor& x);
+  // relu(forward(x)) as one node (nn::baddbmm_relu).
+  torch::Tensor forward_relu(const torch::Tensor& x);
   // Re-draws the weights (Xavier uniform per member) and zeroes the biases.
   void reset_parameters();
 

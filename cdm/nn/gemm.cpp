@@ -131,26 +131,34 @@ class ProductFunction : public torch::autograd::Function<ProductFunction> {
   }
 };
 
-// bias + a · b as one node: the result starts as the broadcast bias and sgemm accumulates into it.
+// relu in place, NaN kept (as torch::relu).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void relu_in_place(float* __restrict x, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) x[i] = x[i] < 0.0f ? 0.0f : x[i];
+}
+
+// bias + a · b as one node, relu(bias + a · b) when `relu`: the result starts as the broadcast
+// bias, sgemm accumulates into it and the ReLU is applied in place; its backward masks the incoming
+// gradient with the saved output (threshold_backward, differentiable like ReLU's own backward).
 class AffineFunction : public torch::autograd::Function<AffineFunction> {
  public:
-  static Tensor forward(AutogradContext* ctx, const Tensor& bias, const Tensor& a, const Tensor& b) {
-    ctx->save_for_backward({a, b});
-    ctx->saved_data["bias_shape"] = bias.sizes().vec();
+  static Tensor forward(AutogradContext* ctx, const Tensor& bias, const Tensor& a, const Tensor& b, bool relu) {
     const auto shape = product_shape(a, b);
     auto c = torch::empty(shape, a.options());
     c.copy_(bias.expand(shape));
     sgemm_into(a, b, c, 1.0f);
+    if (relu) relu_in_place(c.data_ptr<float>(), c.numel());
+    ctx->save_for_backward(relu ? variable_list{a, b, c} : variable_list{a, b});
+    ctx->saved_data["bias_shape"] = bias.sizes().vec();
     return c;
   }
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
     const auto saved = ctx->get_saved_variables();
-    const auto& g = grads[0];
+    const auto g = saved.size() == 3 ? at::threshold_backward(grads[0], saved[2], 0) : grads[0];
     Tensor gbias, ga, gb;
     if (ctx->needs_input_grad(0)) gbias = at::sum_to(g, ctx->saved_data["bias_shape"].toIntVector());
     if (ctx->needs_input_grad(1)) ga = product(g, saved[1].transpose(-1, -2));
     if (ctx->needs_input_grad(2)) gb = product(saved[0].transpose(-1, -2), g);
-    return {gbias, ga, gb};
+    return {gbias, ga, gb, Tensor()};
   }
 };
 
@@ -236,22 +244,35 @@ Tensor bmm(const Tensor& a, const Tensor& b) {
   return product(a, b);
 }
 
-Tensor baddbmm(const Tensor& bias, const Tensor& a, const Tensor& b) {
+namespace {
+
+Tensor affine(const Tensor& bias, const Tensor& a, const Tensor& b, bool relu) {
   if (a.dim() != 3 || b.dim() != 3) throw Error("baddbmm: operands must be 3-D");
   if (!use_onednn(a, b) || bias.scalar_type() != torch::kFloat || !bias.device().is_cpu()) {
-    return torch::baddbmm(bias, a, b);
+    const auto y = torch::baddbmm(bias, a, b);
+    return relu ? torch::relu(y) : y;
   }
-  return AffineFunction::apply(bias, a, b);
+  return AffineFunction::apply(bias, a, b, relu);
 }
 
-Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
+Tensor linear_layer(const Tensor& x, const Tensor& weight, const Tensor& bias, bool relu) {
   if (!use_onednn(x, weight) || bias.scalar_type() != torch::kFloat || !bias.device().is_cpu()) {
-    return torch::nn::functional::linear(x, weight, bias);
+    const auto y = torch::nn::functional::linear(x, weight, bias);
+    return relu ? torch::relu(y) : y;
   }
-  if (x.dim() == 2) return AffineFunction::apply(bias, x, weight.t());
+  if (x.dim() == 2) return AffineFunction::apply(bias, x, weight.t(), relu);
   auto shape = x.sizes().vec();
   shape.back() = weight.size(0);
-  return AffineFunction::apply(bias, x.reshape({-1, x.size(-1)}), weight.t()).view(shape);
+  return AffineFunction::apply(bias, x.reshape({-1, x.size(-1)}), weight.t(), relu).view(shape);
+}
+
+}  // namespace
+
+Tensor baddbmm(const Tensor& bias, const Tensor& a, const Tensor& b) { return affine(bias, a, b, false); }
+Tensor baddbmm_relu(const Tensor& bias, const Tensor& a, const Tensor& b) { return affine(bias, a, b, true); }
+Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) { return linear_layer(x, weight, bias, false); }
+Tensor linear_relu(const Tensor& x, const Tensor& weight, const Tensor& bias) {
+  return linear_layer(x, weight, bias, true);
 }
 
 void linear_out(Tensor& out, const Tensor& x, const Tensor& weight, const Tensor& bias) {

@@ -37,6 +37,10 @@ torch::Tensor bmm(const torch::Tensor& a, const torch::Tensor& b);
 torch::Tensor baddbmm(const torch::Tensor& bias, const torch::Tensor& a, const torch::Tensor& b);
 // x [..., in] · weightᵀ + bias with weight [out, in], bias [out]: torch::nn::functional::linear.
 torch::Tensor linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias);
+// relu(baddbmm(...)) and relu(linear(...)) as one node (the ReLU applied in place to the product,
+// its backward folded into the product's): equal in values and gradients of any order.
+torch::Tensor baddbmm_relu(const torch::Tensor& bias, const torch::Tensor& a, const torch::Tensor& b);
+torch::Tensor linear_relu(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias);
 
 // out ← bias + x · weightᵀ for x [B, in] into a preallocated out [B, out]; not differentiable (for
 // the acting path under NoGradGuard).

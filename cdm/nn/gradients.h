@@ -9,7 +9,9 @@ namespace cdm::nn {
 
 // Scales the gradients of `params` so that their global L2 norm is at most `max_norm`
 // (coefficient min(1, max_norm / (‖g‖ + 1e-6)), as torch.nn.utils.clip_grad_norm_); parameters
-// without a gradient are skipped; max_norm ≤ 0 does nothing. No host synchronisation.
+// without a gradient are skipped; max_norm ≤ 0 does nothing. Dense float32 CPU gradients are
+// clipped in place with two vectorised passes (the norm summed in double, no tensor op); others
+// with tensor ops and no host synchronisation.
 void clip_grad_norm(const std::vector<torch::Tensor>& params, double max_norm);
 
 // Sets every gradient of `params` to undefined.

@@ -31,6 +31,22 @@ torch::nn::Sequential make_mlp(const MlpShape& shape) {
   return seq;
 }
 
+torch::Tensor mlp_forward(const torch::nn::Sequential& mlp, const torch::Tensor& x) {
+  torch::Tensor h = x;
+  auto& seq = *mlp.ptr();
+  for (auto it = seq.begin(); it != seq.end(); ++it) {
+    const auto* lin = it->ptr()->as<torch::nn::Linear>();
+    const auto next = it + 1;
+    if (lin != nullptr && next != seq.end() && next->ptr()->as<torch::nn::ReLU>() != nullptr) {
+      h = nn::linear_relu(h, lin->weight, lin->bias);
+      it = next;
+    } else {
+      h = it->forward(h);
+    }
+  }
+  return h;
+}
+
 std::pair<torch::Tensor, torch::Tensor> mlp_forward_tangent(const torch::nn::Sequential& mlp, const torch::Tensor& x,
                                                             const torch::Tensor& dx) {
   auto h = x, dh = dx;

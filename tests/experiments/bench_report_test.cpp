@@ -30,6 +30,12 @@ nlohmann::json sample_results() {
       {"name": "BM_GemmRate/ensemble/17/6", "run_type": "iteration", "real_time": 10, "time_unit": "ms"},
       {"name": "BM_GemmLibrary/onednn_ensemble/17/6", "run_type": "iteration", "real_time": 10, "time_unit": "ms"},
       {"name": "BM_GemmLibrary/openblas_ensemble/17/6", "run_type": "iteration", "real_time": 22, "time_unit": "ms"},
+      {"name": "BM_TrainSteps/cdm/pendulum/iterations:1/manual_time", "run_type": "iteration", "real_time": 0.5,
+       "time_unit": "s"},
+      {"name": "BM_TrainSteps/mbpo/pendulum/iterations:1/manual_time", "run_type": "iteration", "real_time": 250,
+       "time_unit": "s"},
+      {"name": "BM_TrainSteps/sac/pendulum/iterations:1/manual_time", "run_type": "iteration", "real_time": 0.25,
+       "time_unit": "s"},
       {"name": "BM_EnsembleUpdate/17/6_mean", "run_type": "aggregate", "real_time": 1, "time_unit": "ns"}
     ]})");
 }
@@ -55,6 +61,8 @@ TEST(BenchReport, TimesInMillisecondsAndAggregatesSkipped) {
   EXPECT_DOUBLE_EQ(t.at("BM_EnvStep/reacher").ms, 0.02);
   EXPECT_DOUBLE_EQ(t.at("BM_EnsembleUpdate/17/6").ms, 16.0);
   EXPECT_EQ(t.count("BM_EnsembleUpdate/17/6_mean"), 0u);
+  // Run options in the name are dropped.
+  EXPECT_DOUBLE_EQ(t.at("BM_TrainSteps/cdm/pendulum").ms, 500.0);
   EXPECT_THROW(experiments::bench_timings(nlohmann::json::object()), InputError);
   auto bad = sample_results();
   bad["benchmarks"][0]["time_unit"] = "fortnight";
@@ -71,6 +79,11 @@ TEST(BenchReport, MarkdownHoldsTheRatiosThatTheResultsSupport) {
   EXPECT_THAT(md, HasSubstr("| ensemble update / its GEMM floor, n=17 m=6 | 1.60 (16.00 ms / 10.00 ms) | ≤ 1.5 |"));
   EXPECT_THAT(md, HasSubstr("| openblas / oneDNN GEMM time, the ensemble update's products | 2.20 (22.00 ms / 10.00 ms)"));
   EXPECT_THAT(md, Not(HasSubstr("eigen /")));
+  EXPECT_THAT(md, HasSubstr("| CDM / MBPO, training time per 1,000 env steps at their presets, pendulum | 0.002 "
+                            "(0.5 s / 250 s) | ≤ 1.23 (paper, RTX 3090: 1.23) |"));
+  EXPECT_THAT(md, HasSubstr("| MBPO / SAC, training time per 1,000 env steps at their presets, pendulum | 1000 "
+                            "(250 s / 0.25 s) | paper, RTX 3090: 1.62 |"));
+  EXPECT_THAT(md, Not(HasSubstr("at their presets, half_cheetah")));
   // No SAC benchmark in the results: no SAC row; no half_cheetah iteration either.
   EXPECT_THAT(md, Not(HasSubstr("sac_update")));
   EXPECT_THAT(md, Not(HasSubstr("iteration time, half_cheetah")));

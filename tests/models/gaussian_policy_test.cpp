@@ -72,3 +72,51 @@ TEST(GaussianPolicy, MeanActionTangentIsTheJacobianVectorProduct) {
   const auto ref = test::reference_jvp([&](const torch::Tensor& o) { return policy->mean_action(o); }, x, dx);
   EXPECT_LT((da - ref).abs().max().item<double>(), 1e-12);
 }
+
+TEST(GaussianPolicy, FusedSampleEqualsTheTensorOpsToSecondOrder) {
+  seed_torch(12);
+  GaussianPolicy policy(options(3, 4));
+  // Some raw log-stds beyond both clamp bounds; the action box is [−2, 1].
+  const auto mean0 = torch::randn({16, 4}) * 2.0;
+  auto raw0 = torch::randn({16, 4});
+  raw0[0][0] = -25.0;
+  raw0[1][1] = 3.0;
+  const auto eps = torch::randn({16, 4});
+  const auto w_a = torch::randn({16, 4}), w_lp = torch::randn({16}), w_ma = torch::randn({16, 4});
+  auto run = [&](bool fused, bool which_outputs_all) {
+    auto mean = mean0.clone().requires_grad_(true), raw = raw0.clone().requires_grad_(true);
+    const auto s = fused ? policy->sample_from(mean, raw, eps) : policy->composite_sample_from(mean, raw, eps);
+    auto loss = (s.action * w_a).sum() + (s.log_prob * w_lp).sum();
+    if (which_outputs_all) loss = loss + (s.mean_action * w_ma).sum();
+    const auto g = torch::autograd::grad({loss}, {mean, raw}, {}, /*retain_graph=*/true, /*create_graph=*/true);
+    const auto g2 = torch::autograd::grad({g[0].square().sum() + g[1].square().sum()}, {mean, raw}, {},
+                                          /*retain_graph=*/false, /*create_graph=*/false, /*allow_unused=*/true);
+    // First order without create_graph: the fused node's own loop.
+    auto mean_b = mean0.clone().requires_grad_(true), raw_b = raw0.clone().requires_grad_(true);
+    const auto sb = fused ? policy->sample_from(mean_b, raw_b, eps) : policy->composite_sample_from(mean_b, raw_b, eps);
+    auto loss_b = (sb.action * w_a).sum() + (sb.log_prob * w_lp).sum();
+    if (which_outputs_all) loss_b = loss_b + (sb.mean_action * w_ma).sum();
+    const auto gb = torch::autograd::grad({loss_b}, {mean_b, raw_b});
+    return std::vector<torch::Tensor>{s.action, s.log_prob, s.mean_action, g[0], g[1], g2[0], g2[1], gb[0], gb[1]};
+  };
+  for (const bool all : {true, false}) {
+    const auto got = run(true, all), want = run(false, all);
+    for (size_t i = 0; i < got.size(); ++i) {
+      ASSERT_EQ(got[i].defined(), want[i].defined()) << i;
+      if (got[i].defined()) {
+        EXPECT_TRUE(torch::allclose(got[i], want[i], 1e-4, 1e-5))
+            << i << ": max diff " << (got[i] - want[i]).abs().max().item<double>();
+      }
+    }
+  }
+  // The clamped entries get no gradient through their raw value.
+  auto raw = raw0.clone().requires_grad_(true);
+  const auto s = policy->sample_from(mean0, raw, eps);
+  const auto g = torch::autograd::grad({s.log_prob.sum() + s.action.sum()}, {raw})[0];
+  EXPECT_EQ(g[0][0].item<float>(), 0.0f);
+  EXPECT_EQ(g[1][1].item<float>(), 0.0f);
+  // Double precision takes the tensor ops.
+  policy->to(torch::kDouble);
+  const auto sd = policy->sample(torch::randn({2, 3}, torch::kDouble));
+  EXPECT_EQ(sd.log_prob.scalar_type(), torch::kDouble);
+}

@@ -107,3 +107,30 @@ TEST(Gradients, ClipMatchesLibTorchAndLeavesSmallGradients) {
   nn::set_grads_to_none(ours);
   EXPECT_FALSE(ours[0].grad().defined());
 }
+
+TEST(Gradients, ClipOfLargeFloatAndOfOtherGradientsMatchesLibTorch) {
+  torch::manual_seed(2);
+  // Sizes across the vectorised blocks and their tails; a parameter without a gradient; then the
+  // tensor path: a double gradient, and a non-contiguous one.
+  for (const bool dense_float : {true, false}) {
+    std::vector<torch::Tensor> ours, theirs;
+    for (const int64_t n : {1, 17, 4096, 4113, 70000}) {
+      auto p = torch::randn({n}, dense_float || n != 17 ? torch::kFloat : torch::kDouble);
+      ours.push_back(p.clone().set_requires_grad(true));
+      theirs.push_back(p.clone().set_requires_grad(true));
+      auto g = torch::randn({n}, p.options()) * 3.0;
+      ours.back().mutable_grad() = dense_float || n != 4113 ? g.clone() : torch::stack({g, g}, 1).select(1, 0);
+      theirs.back().mutable_grad() = g.clone();
+    }
+    ours.push_back(torch::zeros({3}).set_requires_grad(true));
+    theirs.push_back(torch::zeros({3}).set_requires_grad(true));
+    nn::clip_grad_norm(ours, 2.5);
+    torch::nn::utils::clip_grad_norm_(theirs, 2.5);
+    for (size_t i = 0; i < ours.size(); ++i) {
+      ASSERT_EQ(ours[i].grad().defined(), theirs[i].grad().defined());
+      if (ours[i].grad().defined()) {
+        EXPECT_TRUE(torch::allclose(ours[i].grad(), theirs[i].grad(), 1e-5, 1e-7)) << i;
+      }
+    }
+  }
+}

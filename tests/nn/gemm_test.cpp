@@ -1,4 +1,5 @@
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -180,4 +181,25 @@ TEST(Gemm, LibTorchBackendDoubleAndBadShapes) {
   EXPECT_THROW(nn::bmm(a, a), Error);
   EXPECT_THROW(nn::bmm(a[0], b[0]), Error);
   EXPECT_THROW(nn::bmm(a, torch::randn({3, 4, 5})), Error);
+}
+
+TEST(Gemm, FusedReluEqualsReluOfTheProductToSecondOrder) {
+  BackendScope scope(nn::GemmBackend::onednn);
+  seed_torch(11);
+  const auto bias = torch::randn({3, 1, 6}), a = torch::randn({3, 5, 4}), b = torch::randn({3, 4, 6});
+  expect_same_to_second_order([](auto bi, auto ai, auto bb) { return nn::baddbmm_relu(bi, ai, bb); },
+                              [](auto bi, auto ai, auto bb) { return torch::relu(torch::baddbmm(bi, ai, bb)); }, bias,
+                              a, b);
+  const auto w = torch::randn({6, 4}), bl = torch::randn({6}), x = torch::randn({2, 5, 4});
+  expect_same_to_second_order(
+      [](auto bi, auto xi, auto wi) { return nn::linear_relu(xi, wi, bi); },
+      [](auto bi, auto xi, auto wi) { return torch::relu(torch::nn::functional::linear(xi, wi, bi)); }, bl, x, w);
+  // NaN stays NaN, as in torch::relu; the LibTorch backend gives the same.
+  auto xn = x.clone();
+  xn[0][0][0] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_TRUE(nn::linear_relu(xn, w, bl)[0][0].isnan().all().item<bool>());
+  const auto fused = nn::linear_relu(x, w, bl);
+  nn::set_gemm_backend(nn::GemmBackend::libtorch);
+  EXPECT_TRUE(close(nn::linear_relu(x, w, bl), fused));
+  EXPECT_TRUE(close(nn::baddbmm_relu(bias, a, b), torch::relu(torch::baddbmm(bias, a, b))));
 }

@@ -23,6 +23,13 @@ TEST(EnsembleLinear, EqualsOneMatmulPerMember) {
   }
 }
 
+TEST(EnsembleLinear, ForwardReluIsTheReluOfForward) {
+  seed_torch(0);
+  nn::EnsembleLinear layer(2, 3, 5);
+  const auto x = torch::randn({2, 7, 3});
+  EXPECT_TRUE(torch::allclose(layer->forward_relu(x), torch::relu(layer->forward(x)), 1e-6, 1e-6));
+}
+
 TEST(EnsembleLinear, XavierBoundAndIndependentMembers) {
   seed_torch(1);
   nn::EnsembleLinear layer(3, 64, 32);
@@ -56,6 +63,27 @@ TEST(Mlp, ForwardTangentIsTheJacobianVectorProduct) {
 
   torch::nn::Sequential with_tanh(torch::nn::Linear(2, 2), torch::nn::Tanh());
   EXPECT_THROW(nn::mlp_forward_tangent(with_tanh, torch::randn({1, 2}), torch::randn({1, 2})), cdm::Error);
+}
+
+TEST(Mlp, FusedForwardEqualsTheSequentialInValuesAndGradients) {
+  seed_torch(4);
+  for (const auto activation : {nn::Activation::relu, nn::Activation::tanh}) {
+    auto mlp = nn::make_mlp({5, {16, 8}, 3, activation});
+    const auto x = torch::randn({20, 5}, torch::requires_grad());
+    const auto fused = nn::mlp_forward(mlp, x), plain = mlp->forward(x);
+    EXPECT_TRUE(torch::allclose(fused, plain, 1e-5, 1e-6));
+    const auto w = torch::randn_like(plain);
+    const auto params = mlp->parameters();
+    std::vector<torch::Tensor> inputs{x};
+    inputs.insert(inputs.end(), params.begin(), params.end());
+    const auto g_fused = torch::autograd::grad({(fused * w).sum()}, inputs);
+    const auto g_plain = torch::autograd::grad({(plain * w).sum()}, inputs);
+    for (size_t i = 0; i < inputs.size(); ++i) EXPECT_TRUE(torch::allclose(g_fused[i], g_plain[i], 1e-5, 1e-6)) << i;
+  }
+  // A ReLU that follows no Linear layer runs as it is.
+  torch::nn::Sequential relu_first(torch::nn::ReLU(), torch::nn::Linear(4, 2), torch::nn::ReLU());
+  const auto x = torch::randn({3, 4});
+  EXPECT_TRUE(torch::allclose(nn::mlp_forward(relu_first, x), relu_first->forward(x), 1e-6, 1e-6));
 }
 
 TEST(Mlp, WorkspaceForwardEqualsTheModuleAndReusesItsBuffers) {
@@ -163,6 +191,30 @@ TEST(BatchNormReluDropout, DropsAtRateAndScalesTheRestAndTheirGradients) {
   const auto g = torch::autograd::grad({fused.output}, {a.beta}, {gy})[0];
   const auto want = (gy * kept.to(torch::kFloat)).sum(1, true) / (1 - p);
   EXPECT_TRUE(torch::allclose(g, want, 1e-3, 1e-4));
+}
+
+TEST(BatchNormReluDropout, MasksOfMembersRowsAndNeighboursAreIndependent) {
+  seed_torch(6);
+  // beta = 10 keeps every pre-dropout activation positive: the output is zero exactly where dropped.
+  const auto h = torch::randn({4, 512, 128});
+  const auto gamma = torch::ones({4, 1, 128}), beta = torch::full({4, 1, 128}, 10.0);
+  const double p = 0.25;
+  const auto dropped = (nn::batch_norm_relu_dropout(h, gamma, beta, p, 1e-5).output == 0).to(torch::kDouble);
+  // Each member, each column and each row-half drops at the rate (σ of one member's rate ≈ 0.0019).
+  const auto member_rate = dropped.mean({1, 2});
+  EXPECT_LT((member_rate - p).abs().max().item<double>(), 0.01);
+  const auto column_rate = dropped.mean({1});
+  EXPECT_LT((column_rate - p).abs().max().item<double>(), 0.12);
+  // Neighbours along a row, along a column and across members: no correlation.
+  auto corr = [](const torch::Tensor& a, const torch::Tensor& b) {
+    const auto da = a - a.mean(), db = b - b.mean();
+    return ((da * db).mean() / (da.std(false) * db.std(false))).item<double>();
+  };
+  using torch::indexing::Slice;
+  EXPECT_LT(std::abs(corr(dropped.index({Slice(), Slice(), Slice(1)}), dropped.index({Slice(), Slice(), Slice(0, -1)}))),
+            0.01);
+  EXPECT_LT(std::abs(corr(dropped.index({Slice(), Slice(1)}), dropped.index({Slice(), Slice(0, -1)}))), 0.01);
+  EXPECT_LT(std::abs(corr(dropped[0], dropped[1])), 0.01);
 }
 
 TEST(BatchNormReluDropout, SameSeedSameMaskAndBadInputIsAnError) {
