@@ -9,13 +9,13 @@ set xlabel 'env steps'
 set ylabel 'beta_stab'
 set key below
 unset logscale y
-set yrange [-0.00893916:0.12067866]
+set yrange [-0.00897613333:0.1211778]
 plot 'stability-walker2d.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-walker2d.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-walker2d.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-walker2d.dat' index 1 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm stability.beta_stab_init=0'
 set title 'walker2d: contraction-energy ratio E_{t+1}/E_t'
 set xlabel 'env steps'
 set ylabel 'energy ratio'
 set key below
 unset logscale y
-set yrange [2.5100964:6.0194386]
+set yrange [2.55031613:6.02259053]
 plot 'stability-walker2d.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-walker2d.dat' index 2 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-walker2d.dat' index 3 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-walker2d.dat' index 3 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm stability.beta_stab_init=0'
 unset multiplot
