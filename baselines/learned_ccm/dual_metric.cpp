@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "cdm/core/error.h"
+#include "cdm/data/normalizer.h"
 #include "cdm/nn/mlp.h"
 
 namespace cdm::baselines {
@@ -36,7 +37,8 @@ DualMetricImpl::DualMetricImpl(int64_t n, const DualMetricConfig& c) : n_(n), co
 void DualMetricImpl::set_input_normalization(const torch::Tensor& mean, const torch::Tensor& std) {
   torch::NoGradGuard no_grad;
   in_mean.copy_(mean);
-  in_std.copy_(std.clamp_min(1e-6));
+  // A numerically constant coordinate is centred, not scaled (data::input_scale).
+  in_std.copy_(data::input_scale(std));
 }
 
 void DualMetricImpl::check_width(const torch::Tensor& x) const {

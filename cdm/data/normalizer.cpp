@@ -134,4 +134,8 @@ void RunningNormalizer::load(torch::serialize::InputArchive& archive) {
   refresh();
 }
 
+torch::Tensor input_scale(const torch::Tensor& std) {
+  return torch::where(std < kConstantSpread, torch::ones_like(std), std);
+}
+
 }  // namespace cdm::data

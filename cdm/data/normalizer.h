@@ -73,4 +73,12 @@ class RunningNormalizer {
   torch::Tensor std_f_;   // [dim] float32, device_
 };
 
+// The divisor of a network's input normalisation for features of spread `std`: `std` itself, but
+// 1 where the spread is below kConstantSpread (1e-5): such a feature (Reacher's fingertip-to-target
+// height) is numerically constant, and is centred without being scaled, as mbrl-lib's Normalizer
+// does for float32 data. Scaled by its tiny spread, a model's small error in it, or a virtual
+// displacement along it, would be magnified a million times.
+constexpr double kConstantSpread = 1e-5;
+torch::Tensor input_scale(const torch::Tensor& std);
+
 }  // namespace cdm::data

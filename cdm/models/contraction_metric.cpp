@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "cdm/core/error.h"
+#include "cdm/data/normalizer.h"
 #include "cdm/nn/mlp.h"
 
 namespace cdm::models {
@@ -45,7 +46,8 @@ ContractionMetricImpl::ContractionMetricImpl(int64_t n, const ContractionMetricC
 void ContractionMetricImpl::set_input_normalization(const torch::Tensor& mean, const torch::Tensor& std) {
   torch::NoGradGuard no_grad;
   in_mean.copy_(mean);
-  in_std.copy_(std.clamp_min(1e-6));
+  // A numerically constant coordinate is centred, not scaled (data::input_scale).
+  in_std.copy_(data::input_scale(std));
 }
 
 void ContractionMetricImpl::check_width(const torch::Tensor& x) const {

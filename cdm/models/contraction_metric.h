@@ -53,7 +53,8 @@ class ContractionMetricImpl : public torch::nn::Module {
   torch::Tensor energy(const torch::Tensor& x, const torch::Tensor& xi);
   // Eigenvalue summary of M(x) (no gradient).
   MetricSpectrum spectrum(const torch::Tensor& x);
-  // Sets the input normalisation x ↦ (x − mean)/std used before the network.
+  // Sets the input normalisation x ↦ (x − mean)/std used before the network; a coordinate of spread
+  // below data::kConstantSpread is centred, not scaled (data::input_scale).
   void set_input_normalization(const torch::Tensor& mean, const torch::Tensor& std);
 
   int64_t state_dim() const { return n_; }

@@ -100,7 +100,7 @@ torch::Tensor DynamicsEnsembleImpl::forward_normalized(const torch::Tensor& inpu
 }
 
 torch::Tensor DynamicsEnsembleImpl::normalize_input(const torch::Tensor& obs, const torch::Tensor& act) const {
-  return (torch::cat({obs, act}, -1) - in_mean) / in_std;
+  return (torch::cat({obs, act}, -1) - in_mean) / data::input_scale(in_std);
 }
 
 torch::Tensor DynamicsEnsembleImpl::normalize_target(const torch::Tensor& obs, const torch::Tensor& next_obs) const {
@@ -125,7 +125,7 @@ std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::predict_members_ta
   }
   const int64_t K = config_.members;
   auto h = normalize_input(obs, act);
-  auto dh = torch::cat({d_obs, d_act}, -1) / in_std;
+  auto dh = torch::cat({d_obs, d_act}, -1) / data::input_scale(in_std);
   if (h.dim() == 2) h = h.unsqueeze(0).expand({K, -1, -1});
   for (size_t i = 0; i < hidden_.size(); ++i) {
     const auto& w = hidden_[i]->weight;

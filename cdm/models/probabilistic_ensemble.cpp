@@ -11,13 +11,10 @@
 namespace cdm::models {
 namespace {
 constexpr double kMinStd = 1e-6;
-// An input whose spread over the data is below this is (numerically) constant, such as Reacher's
-// fingertip-to-target height: normalize_input() centres it but does not scale it (divides by 1),
-// as mbrl-lib's Normalizer does for float32 data; in_std keeps its measured spread (the scale of
-// the model noise, none in a constant input). Scaled by its tiny std, a model's small error in it
-// would be magnified a million times at the next step of a rollout (PETS's planned returns became
-// NaN on Reacher).
-constexpr double kConstantStd = 1e-5;
+// normalize_input() centres a numerically constant input without scaling it (data::input_scale);
+// in_std keeps its measured spread (the scale of the model noise, none in a constant input).
+// Scaled by its tiny std, a model's small error in it was magnified a million times at the next
+// step of a rollout (PETS's planned returns became NaN on Reacher).
 constexpr double kInitMaxLogvar = 0.5;
 constexpr double kInitMinLogvar = -10.0;
 }  // namespace
@@ -95,8 +92,7 @@ GaussianPrediction ProbabilisticEnsembleImpl::forward_normalized(const torch::Te
 }
 
 torch::Tensor ProbabilisticEnsembleImpl::normalize_input(const torch::Tensor& obs, const torch::Tensor& act) const {
-  const auto scale = torch::where(in_std < kConstantStd, torch::ones_like(in_std), in_std);
-  return (torch::cat({obs, act}, -1) - in_mean) / scale;
+  return (torch::cat({obs, act}, -1) - in_mean) / data::input_scale(in_std);
 }
 
 GaussianPrediction ProbabilisticEnsembleImpl::predict(const torch::Tensor& obs, const torch::Tensor& act,

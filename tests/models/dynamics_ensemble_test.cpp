@@ -2,6 +2,7 @@
 
 #include "cdm/core/error.h"
 #include "cdm/core/random.h"
+#include "cdm/models/contraction_metric.h"
 #include "cdm/models/dynamics_ensemble.h"
 #include "cdm/models/ensemble_trainer.h"
 #include "envs/pendulum.h"
@@ -200,4 +201,32 @@ TEST(DynamicsEnsemble, ModelNoiseIsScaledByTheStatesStdAndSparesTheLinearisation
   // Random-member sampling is perturbed too; the members' predictions are not.
   EXPECT_GT((model->sample_next(x, u) - model->predict_members(x, u)[0]).abs().max().item<double>(), 1.0);
   EXPECT_TRUE(torch::equal(model->predict_members(x, u), model->predict_members(x, u)));
+}
+
+TEST(DynamicsEnsemble, AConstantInputIsCentredButNotScaledAndTheMetricDoesTheSame) {
+  // Column 1 of the observations never varies (Reacher's fingertip-to-target height): a displacement
+  // of 1e-3 along it stays 1e-3 in the network's input (and in the tangent) instead of growing to 1e3.
+  seed_torch(8);
+  DynamicsEnsembleConfig c;
+  c.members = 2;
+  c.hidden = 16;
+  DynamicsEnsemble model(2, 1, c);
+  const auto x = torch::linspace(-1.0, 1.0, 50);
+  const auto obs = torch::stack({x, torch::full({50}, 0.25)}, 1), act = (2 * x).unsqueeze(1);
+  model->fit_normalizers(obs, act, obs + torch::stack({0.1 * x, torch::zeros({50})}, 1));
+  const auto in = model->normalize_input(torch::tensor({{0.5, 0.251}}), torch::tensor({{1.0}}));
+  const double sd = x.std(/*unbiased=*/false).item<double>();
+  EXPECT_NEAR(in[0][0].item<double>(), 0.5 / sd, 1e-4);
+  EXPECT_NEAR(in[0][1].item<double>(), 0.001, 1e-6);
+  EXPECT_LT(model->in_std[1].item<double>(), 1e-5);  // the measured spread stays (the noise scale)
+  model->eval();
+  const auto [next, d_next] = model->predict_members_tangent(obs.slice(0, 0, 4), act.slice(0, 0, 4),
+                                                             torch::tensor({{0.0, 1.0}}).expand({4, 2}),
+                                                             torch::zeros({4, 1}));
+  EXPECT_LT(d_next.abs().max().item<double>(), 1e3);
+
+  models::ContractionMetric metric(2, models::ContractionMetricConfig{});
+  metric->set_input_normalization(torch::tensor({0.0, 0.25}), torch::tensor({0.5, 0.0}));
+  EXPECT_DOUBLE_EQ(metric->in_std[0].item<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(metric->in_std[1].item<double>(), 1.0);
 }
