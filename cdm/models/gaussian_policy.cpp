@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "cdm/core/error.h"
+#include "cdm/core/shape.h"
 #include "cdm/nn/mlp.h"
 
 namespace cdm::models {
@@ -173,6 +176,14 @@ PolicySample GaussianPolicyImpl::sample(const torch::Tensor& obs) {
 
 PolicySample GaussianPolicyImpl::sample_from(const torch::Tensor& mean, const torch::Tensor& raw_log_std,
                                              const torch::Tensor& eps) {
+  const int64_t m = options_.act_dim;
+  if (!mean.defined() || !raw_log_std.defined() || !eps.defined() || mean.dim() < 1 || mean.size(-1) != m || raw_log_std.sizes() != mean.sizes() || eps.sizes() != mean.sizes() ||
+      raw_log_std.scalar_type() != mean.scalar_type() || eps.scalar_type() != mean.scalar_type() ||
+      raw_log_std.device() != mean.device() || eps.device() != mean.device()) {
+    throw Error(fmt::format("GaussianPolicy::sample_from: mean, raw log-std and eps must share one shape [.., {}], "
+                            "type and device; got {}, {}, {}",
+                            m, shape_of(mean), shape_of(raw_log_std), shape_of(eps)));
+  }
   const double lo = options_.log_std_min, hi = options_.log_std_max;
   if (!fused_sample_applies(mean, raw_log_std, center)) {
     return composite_sample(mean, raw_log_std, eps, center, scale, lo, hi);

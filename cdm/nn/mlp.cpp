@@ -37,7 +37,7 @@ torch::Tensor mlp_forward(const torch::nn::Sequential& mlp, const torch::Tensor&
   for (auto it = seq.begin(); it != seq.end(); ++it) {
     const auto* lin = it->ptr()->as<torch::nn::Linear>();
     const auto next = it + 1;
-    if (lin != nullptr && next != seq.end() && next->ptr()->as<torch::nn::ReLU>() != nullptr) {
+    if (lin != nullptr && lin->bias.defined() && next != seq.end() && next->ptr()->as<torch::nn::ReLU>() != nullptr) {
       h = nn::linear_relu(h, lin->weight, lin->bias);
       it = next;
     } else {

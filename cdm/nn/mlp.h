@@ -23,9 +23,9 @@ struct MlpShape {
 // Builds in → hidden… → out as a Sequential.
 torch::nn::Sequential make_mlp(const MlpShape& shape);
 
-// mlp->forward(x) with each Linear layer followed by a ReLU evaluated as one node
-// (nn::linear_relu); other layers run as they are. Equal to the Sequential's forward in values and
-// gradients.
+// mlp->forward(x) with each Linear layer that has a bias and is followed by a ReLU evaluated as
+// one node (nn::linear_relu); other layers run as they are. Equal to the Sequential's forward in
+// values and gradients.
 torch::Tensor mlp_forward(const torch::nn::Sequential& mlp, const torch::Tensor& x);
 
 // Forward-mode pass: the MLP's output at x [B, in] and its directional derivative along dx [B, in]

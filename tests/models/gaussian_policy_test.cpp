@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "cdm/core/error.h"
 #include "cdm/core/random.h"
 #include "cdm/models/gaussian_policy.h"
 #include "tests/support/counting_allocator.h"
@@ -115,6 +116,11 @@ TEST(GaussianPolicy, FusedSampleEqualsTheTensorOpsToSecondOrder) {
   const auto g = torch::autograd::grad({s.log_prob.sum() + s.action.sum()}, {raw})[0];
   EXPECT_EQ(g[0][0].item<float>(), 0.0f);
   EXPECT_EQ(g[1][1].item<float>(), 0.0f);
+  // Mismatched inputs are an error naming the shapes, not a read out of bounds.
+  EXPECT_THROW(policy->sample_from(mean0, raw0, torch::randn({16, 3})), Error);
+  EXPECT_THROW(policy->sample_from(mean0.narrow(1, 0, 3), raw0.narrow(1, 0, 3), eps.narrow(1, 0, 3)), Error);
+  EXPECT_THROW(policy->sample_from(mean0, raw0.to(torch::kDouble), eps), Error);
+  EXPECT_THROW(policy->sample_from(mean0, torch::Tensor(), eps), Error);
   // Double precision takes the tensor ops.
   policy->to(torch::kDouble);
   const auto sd = policy->sample(torch::randn({2, 3}, torch::kDouble));

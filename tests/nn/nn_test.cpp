@@ -84,6 +84,9 @@ TEST(Mlp, FusedForwardEqualsTheSequentialInValuesAndGradients) {
   torch::nn::Sequential relu_first(torch::nn::ReLU(), torch::nn::Linear(4, 2), torch::nn::ReLU());
   const auto x = torch::randn({3, 4});
   EXPECT_TRUE(torch::allclose(nn::mlp_forward(relu_first, x), relu_first->forward(x), 1e-6, 1e-6));
+  // A Linear layer without a bias runs as it is.
+  torch::nn::Sequential no_bias(torch::nn::Linear(torch::nn::LinearOptions(4, 3).bias(false)), torch::nn::ReLU());
+  EXPECT_TRUE(torch::allclose(nn::mlp_forward(no_bias, x), no_bias->forward(x), 1e-6, 1e-6));
 }
 
 TEST(Mlp, WorkspaceForwardEqualsTheModuleAndReusesItsBuffers) {
