@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "baselines/mbpo/mbpo.h"
+#include "bench/bench_device.h"
 #include "cdm/core/config.h"
 #include "baselines/pets/pets.h"
 #include "cdm/agents/cdm_agent.h"
@@ -28,7 +29,7 @@ agents::RunConfig iteration_config(const std::string& env, bool contraction) {
   auto c = experiments::make_run_config("cdm");
   c.env.name = env;
   experiments::apply_preset(c, "paper", env);
-  c.device = "cpu";
+  c.device = bench::device_spec();
   c.steps = 100000000;
   auto& s = c.settings<agents::CdmSettings>();
   // The warm-up only fills the buffer before the measured iterations; its length does not change
@@ -44,10 +45,13 @@ agents::RunConfig iteration_config(const std::string& env, bool contraction) {
 void run_iterations(benchmark::State& state, const std::string& env, bool contraction) {
   at::set_num_threads(1);
   const auto config = iteration_config(env, contraction);
-  const auto agent = experiments::make_algorithm("cdm", config, torch::kCPU);
+  const auto agent = experiments::make_algorithm("cdm", config, bench::device());
   // The first iteration holds the random warm-up and the first fit of every network.
   agent->iterate();
-  for (auto _ : state) benchmark::DoNotOptimize(agent->iterate());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(agent->iterate());
+    bench::sync();
+  }
   state.counters["env_steps"] = static_cast<double>(config.settings<agents::CdmSettings>().schedule.iteration_steps);
 }
 
@@ -67,12 +71,15 @@ void BM_MbpoIteration(benchmark::State& state, const std::string& env) {
   auto c = experiments::make_run_config("mbpo");
   c.env.name = env;
   experiments::apply_preset(c, "paper", env);
-  c.device = "cpu";
+  c.device = bench::device_spec();
   c.steps = 100000000;
-  const auto agent = experiments::make_algorithm("mbpo", c, torch::kCPU);
+  const auto agent = experiments::make_algorithm("mbpo", c, bench::device());
   const auto& s = c.settings<baselines::MbpoSettings>();
   while (agent->env_steps() < s.schedule.warmup_steps) agent->iterate();
-  for (auto _ : state) benchmark::DoNotOptimize(agent->iterate());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(agent->iterate());
+    bench::sync();
+  }
   state.counters["env_steps"] = static_cast<double>(s.schedule.iteration_steps);
   state.counters["sac_updates"] = static_cast<double>(s.schedule.iteration_steps * s.schedule.updates_per_step);
 }
@@ -84,16 +91,19 @@ void BM_PetsPlan(benchmark::State& state, const std::string& env) {
   auto c = experiments::make_run_config("pets");
   c.env.name = env;
   experiments::apply_preset(c, "paper", env);
-  c.device = "cpu";
+  c.device = bench::device_spec();
   c.steps = 100000000;
-  baselines::Pets pets(c, torch::kCPU);
+  baselines::Pets pets(c, bench::device());
   const auto& s = c.settings<baselines::PetsSettings>();
   while (pets.env_steps() < s.schedule.warmup_steps) pets.iterate();
   std::vector<double> obs(static_cast<size_t>(pets.env_spec().obs_dim), 0.0);
   std::vector<double> action(static_cast<size_t>(pets.env_spec().act_dim));
   pets.runner().env().observe(obs.data());
   const int64_t before = pets.model_transitions();
-  for (auto _ : state) pets.plan(pets.planner(), obs.data(), action.data(), false);
+  for (auto _ : state) {
+    pets.plan(pets.planner(), obs.data(), action.data(), false);
+    bench::sync();
+  }
   state.counters["model_transitions_per_s"] = benchmark::Counter(
       static_cast<double>(pets.model_transitions() - before), benchmark::Counter::kIsRate);
 }
@@ -125,16 +135,17 @@ void BM_TrainSteps(benchmark::State& state, const std::string& algo, const std::
   auto c = experiments::make_run_config(algo);
   c.env.name = env;
   experiments::apply_preset(c, "paper", env);
-  c.device = "cpu";
+  c.device = bench::device_spec();
   c.steps = 100000000;
   const int64_t warmup = warmup_steps(c);
-  const auto agent = experiments::make_algorithm(algo, c, torch::kCPU);
+  const auto agent = experiments::make_algorithm(algo, c, bench::device());
   while (agent->env_steps() < warmup) agent->iterate();
   int64_t steps = 0;
   for (auto _ : state) {
     const int64_t before = agent->env_steps();
     const auto start = std::chrono::steady_clock::now();
     while (agent->env_steps() - before < 1000) agent->iterate();
+    bench::sync();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     steps = agent->env_steps() - before;
     state.SetIterationTime(seconds * 1000.0 / static_cast<double>(steps));

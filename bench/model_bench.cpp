@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "bench/bench_device.h"
 #include "cdm/contraction/displacement.h"
 #include "cdm/contraction/energy.h"
 #include "cdm/contraction/metric_learner.h"
@@ -29,11 +30,16 @@ void BM_EnsembleUpdate(benchmark::State& state) {
   const int64_t n = state.range(0), m = state.range(1);
   models::DynamicsEnsembleConfig c;
   models::DynamicsEnsemble model(n, m, c);
+  model->to(bench::device());
   models::EnsembleTrainer trainer(model, models::OptimizerConfig{});
-  const auto obs = torch::randn({c.members, kBatch, n}), act = torch::randn({c.members, kBatch, m});
-  const auto next = obs + 0.1 * torch::randn({c.members, kBatch, n});
+  const auto on = torch::TensorOptions().device(bench::device());
+  const auto obs = torch::randn({c.members, kBatch, n}, on), act = torch::randn({c.members, kBatch, m}, on);
+  const auto next = obs + 0.1 * torch::randn({c.members, kBatch, n}, on);
   for (int i = 0; i < 5; ++i) trainer.step(obs, act, next);
-  for (auto _ : state) benchmark::DoNotOptimize(trainer.step(obs, act, next));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(trainer.step(obs, act, next));
+    bench::sync();
+  }
   state.SetItemsProcessed(state.iterations());
   state.counters["updates_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
                                                        benchmark::Counter::kIsRate);
@@ -58,6 +64,9 @@ struct ContractionSetup {
     po.act_dim = m;
     policy = models::GaussianPolicy(po);
     metric = models::ContractionMetric(n, models::ContractionMetricConfig{});
+    model->to(bench::device());
+    policy->to(bench::device());
+    metric->to(bench::device());
     f = [this](const torch::Tensor& a, const torch::Tensor& b) { return model->predict_members(a, b); };
     pi = [this](const torch::Tensor& a) { return policy->mean_action(a); };
     tangents.f = [this](const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& da,
@@ -69,8 +78,9 @@ struct ContractionSetup {
     const auto weights = [this] { return model->weights(); };
     f = contraction::combined_dynamics(f, weights);
     tangents.f = contraction::combined_tangent(tangents.f, weights);
-    x = torch::randn({kBatch, n});
-    u = torch::rand({kBatch, m}) * 2 - 1;
+    const auto on = torch::TensorOptions().device(bench::device());
+    x = torch::randn({kBatch, n}, on);
+    u = torch::rand({kBatch, m}, on) * 2 - 1;
   }
 };
 
@@ -83,7 +93,10 @@ void BM_MetricUpdate(benchmark::State& state) {
   contraction::MetricLearner learner(s.metric, models::OptimizerConfig{}, contraction::ContractionLossConfig{},
                                      contraction::DisplacementConfig{});
   for (int i = 0; i < 3; ++i) learner.update(s.f, s.pi, s.x, s.u, s.tangents);
-  for (auto _ : state) benchmark::DoNotOptimize(learner.update(s.f, s.pi, s.x, s.u, s.tangents));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(learner.update(s.f, s.pi, s.x, s.u, s.tangents));
+    bench::sync();
+  }
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_MetricUpdate)->Arg(3)->Arg(17)->Unit(benchmark::kMillisecond);

@@ -1,5 +1,5 @@
 // BM_SacUpdate/<n>/<m>: one SAC update (critic, actor, temperature, targets) with the paper's
-// networks (policy and twin Q 2 × 256), B = 256, one thread.
+// networks (policy and twin Q 2 × 256), B = 256, one thread (on `--device`).
 // BM_PolicyAct/<n>/<m>/<reused>: one stochastic action for one observation, as the collection loop
 // asks for it: with the policy's reused buffers (1) or through the batched tensor path (0).
 // BM_ReplayInsert: one transition into a 1M-row replay buffer (obs 17, act 6).
@@ -12,6 +12,7 @@
 #include <vector>
 #include <torch/torch.h>
 
+#include "bench/bench_device.h"
 #include "cdm/agents/sac.h"
 #include "cdm/core/random.h"
 #include "cdm/data/replay_buffer.h"
@@ -24,17 +25,19 @@ void BM_SacUpdate(benchmark::State& state) {
   const int64_t n = state.range(0), m = state.range(1), b = 256;
   cdm::seed_torch(0);
   const cdm::agents::SacConfig cfg;
-  cdm::agents::SacLearner learner(n, m, {}, {}, cfg, torch::kCPU);
+  cdm::agents::SacLearner learner(n, m, {}, {}, cfg, cdm::bench::device());
+  const auto on = torch::TensorOptions().device(cdm::bench::device());
   cdm::data::Batch batch;
-  batch.obs = torch::randn({b, n});
-  batch.act = torch::rand({b, m}) * 2 - 1;
-  batch.reward = torch::randn({b});
-  batch.next_obs = torch::randn({b, n});
-  batch.terminated = torch::zeros({b});
+  batch.obs = torch::randn({b, n}, on);
+  batch.act = torch::rand({b, m}, on) * 2 - 1;
+  batch.reward = torch::randn({b}, on);
+  batch.next_obs = torch::randn({b, n}, on);
+  batch.terminated = torch::zeros({b}, on);
   for (int i = 0; i < 20; ++i) learner.update(batch);
   for (auto _ : state) {
     const auto stats = learner.update(batch);
     benchmark::DoNotOptimize(stats.q_loss.data_ptr());
+    cdm::bench::sync();
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["samples_per_s"] =

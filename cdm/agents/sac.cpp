@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "cdm/agents/sac_direct_gradients.h"
 #include "cdm/core/error.h"
 #include "cdm/core/shape.h"
 #include "cdm/nn/gradients.h"
@@ -30,6 +31,9 @@ void SacConfig::visit(config::Visitor& v) {
   v.field("grad_clip", grad_clip, "max global gradient norm per network; 0 disables clipping", config::at_least(0));
   v.field("log_std_min", log_std_min, "lower clamp of the policy's log standard deviation", config::closed(-100, 100));
   v.field("log_std_max", log_std_max, "upper clamp of the policy's log standard deviation", config::closed(-100, 100));
+  v.field("direct_gradients", direct_gradients,
+          "compute the SAC losses' gradients without autograd on float32 CPU networks (an extra policy loss "
+          "such as CDM's stability term still by autograd); the same values up to float rounding");
 }
 
 void SacConfig::validate() const {
@@ -87,6 +91,9 @@ SacLearner::SacLearner(int64_t obs_dim, int64_t act_dim, const std::vector<doubl
   actor_opt_ = std::make_unique<nn::Adam>(policy_params_, adam);
   critic_opt_ = std::make_unique<nn::Adam>(critic_params_, adam);
   alpha_opt_ = std::make_unique<nn::Adam>(std::vector<torch::Tensor>{log_alpha_}, adam);
+  if (config_.direct_gradients && SacDirectGradients::supports(policy_, critic_, target_critic_)) {
+    direct_ = std::make_unique<SacDirectGradients>(policy_, critic_, target_critic_);
+  }
 }
 
 SacLearner::~SacLearner() = default;
@@ -118,48 +125,77 @@ SacStats SacLearner::update(const data::Batch& b, const ExtraPolicyLoss& extra_p
   const auto alpha = log_alpha_.detach().exp();  // [1]
   stats.alpha = alpha.squeeze();
 
+  const bool direct = direct_ && SacDirectGradients::supports(policy_, critic_, target_critic_);
+  const auto scalar = [this](double v) { return torch::full({}, v, torch::TensorOptions().device(device_)); };
+
   // Critic: y = r + γ(1 − d)(min_i Q̄_i(s', a') − α log π(a'|s')), a' ~ π(·|s').
-  torch::Tensor target;
-  {
-    torch::NoGradGuard no_grad;
-    auto next = policy_->sample(b.next_obs);
-    auto soft_value = target_critic_->min_q(b.next_obs, next.action).sub_(next.log_prob.mul_(alpha));
-    target = torch::addcmul(b.reward, 1.0 - b.terminated, soft_value, config_.gamma);
+  if (direct) {
+    stats.q_loss = scalar(direct_->critic(b, alpha.item<float>(), static_cast<float>(config_.gamma)));
+  } else {
+    torch::Tensor target;
+    {
+      torch::NoGradGuard no_grad;
+      auto next = policy_->sample(b.next_obs);
+      auto soft_value = target_critic_->min_q(b.next_obs, next.action).sub_(next.log_prob.mul_(alpha));
+      target = torch::addcmul(b.reward, 1.0 - b.terminated, soft_value, config_.gamma);
+    }
+    const auto q = critic_->forward(b.obs, b.act);  // [2, B]
+    const auto q_loss = (q - target).square().mean() * 2.0;
+    nn::set_grads_to_none(critic_params_);
+    q_loss.backward();
+    stats.q_loss = q_loss.detach();
   }
-  const auto q = critic_->forward(b.obs, b.act);  // [2, B]
-  const auto q_loss = (q - target).square().mean() * 2.0;
-  nn::set_grads_to_none(critic_params_);
-  q_loss.backward();
   nn::clip_grad_norm(critic_params_, config_.grad_clip);
   critic_opt_->step();
-  stats.q_loss = q_loss.detach();
 
   // Actor: E[α log π(a|s) − min_i Q_i(s, a)] (+ extra), a ~ π(·|s) reparameterised. Gradients are
   // taken with respect to the policy parameters only, so no critic (or other module reached by the
   // extra loss) computes weight gradients.
-  auto sample = policy_->sample(b.obs);
-  const auto q_pi = critic_->min_q(b.obs, sample.action);
-  const auto policy_loss = (alpha * sample.log_prob - q_pi).mean();
-  auto actor_loss = policy_loss;
-  if (extra_policy_loss) {
-    const auto extra = extra_policy_loss(policy_, b.obs);
+  torch::Tensor log_prob_mean;
+  auto check_extra = [](const torch::Tensor& extra) {
     if (!extra.defined() || extra.numel() != 1) {
       throw Error("SacLearner::update: the extra policy loss must return a scalar tensor");
     }
-    actor_loss = policy_loss + extra.reshape({});
-    stats.extra_loss = extra.detach().reshape({});
+  };
+  if (direct) {
+    const auto r = direct_->actor(b, alpha.item<float>());
+    stats.policy_loss = scalar(r.policy_loss);
+    log_prob_mean = scalar(r.log_prob_mean);
+    stats.extra_loss = scalar(0.0);
+    if (extra_policy_loss) {
+      // The extra loss's gradient by autograd, added to the direct one.
+      const auto extra = extra_policy_loss(policy_, b.obs);
+      check_extra(extra);
+      const auto grads = torch::autograd::grad({extra.reshape({})}, policy_params_, /*grad_outputs=*/{},
+                                               /*retain_graph=*/false, /*create_graph=*/false, /*allow_unused=*/true);
+      for (size_t i = 0; i < policy_params_.size(); ++i) {
+        if (grads[i].defined()) policy_params_[i].mutable_grad().add_(grads[i]);
+      }
+      stats.extra_loss = extra.detach().reshape({});
+    }
   } else {
-    stats.extra_loss = torch::zeros({}, torch::TensorOptions().device(device_));
+    auto sample = policy_->sample(b.obs);
+    const auto q_pi = critic_->min_q(b.obs, sample.action);
+    const auto policy_loss = (alpha * sample.log_prob - q_pi).mean();
+    auto actor_loss = policy_loss;
+    if (extra_policy_loss) {
+      const auto extra = extra_policy_loss(policy_, b.obs);
+      check_extra(extra);
+      actor_loss = policy_loss + extra.reshape({});
+      stats.extra_loss = extra.detach().reshape({});
+    } else {
+      stats.extra_loss = scalar(0.0);
+    }
+    auto grads = torch::autograd::grad({actor_loss}, policy_params_, /*grad_outputs=*/{}, /*retain_graph=*/false,
+                                       /*create_graph=*/false, /*allow_unused=*/true);
+    for (size_t i = 0; i < policy_params_.size(); ++i) policy_params_[i].mutable_grad() = std::move(grads[i]);
+    stats.policy_loss = policy_loss.detach();
+    log_prob_mean = sample.log_prob.detach().mean();
   }
-  auto grads = torch::autograd::grad({actor_loss}, policy_params_, /*grad_outputs=*/{}, /*retain_graph=*/false,
-                                     /*create_graph=*/false, /*allow_unused=*/true);
-  for (size_t i = 0; i < policy_params_.size(); ++i) policy_params_[i].mutable_grad() = std::move(grads[i]);
   nn::clip_grad_norm(policy_params_, config_.grad_clip);
   actor_opt_->step();
-  stats.policy_loss = policy_loss.detach();
 
   // Temperature: J(log α) = −log α·(E[log π] + H̄), whose gradient is −(E[log π] + H̄).
-  const auto log_prob_mean = sample.log_prob.detach().mean();
   stats.entropy = -log_prob_mean;
   if (config_.learn_alpha) {
     log_alpha_.mutable_grad() = (-(log_prob_mean + target_entropy_)).reshape({1});

@@ -16,6 +16,10 @@
 #include "cdm/nn/adam.h"
 
 namespace cdm::agents {
+class SacDirectGradients;
+}
+
+namespace cdm::agents {
 
 // Hyper-parameters of the SAC learner (config section `sac`); defaults from the paper
 // (Section 7.1.3) and the common SAC settings (BASELINES.md).
@@ -34,6 +38,7 @@ struct SacConfig : config::Section {
   double grad_clip = 0.0;
   double log_std_min = -20.0;
   double log_std_max = 2.0;
+  bool direct_gradients = true;
 
   void visit(config::Visitor& v) override;
   void validate() const override;
@@ -66,7 +71,10 @@ class SacLearner {
   // One critic step (soft Bellman target from the target critics), one actor step (plus
   // `extra_policy_loss`, whose gradient is added before the step), one temperature step (when
   // learned) and one Polyak update of the target critics. The batch is [B]-shaped on the device.
-  // The gradients of the last step stay in each parameter's .grad until the next update.
+  // The gradients of the last step stay in each parameter's .grad until the next update. On float32
+  // CPU networks with `direct_gradients` on, the two steps' gradients come from SacDirectGradients
+  // (no autograd) and only the extra loss's from autograd; otherwise all from autograd. Both draw the
+  // same random numbers in the same order.
   SacStats update(const data::Batch& batch, const ExtraPolicyLoss& extra_policy_loss = {});
 
   // Actions [B, m] (native units) for observations [B, n] on the device: a sample, or the mean
@@ -110,6 +118,7 @@ class SacLearner {
   torch::Tensor log_alpha_;
   std::vector<torch::Tensor> policy_params_, critic_params_, target_params_;
   std::unique_ptr<nn::Adam> actor_opt_, critic_opt_, alpha_opt_;
+  std::unique_ptr<SacDirectGradients> direct_;  // null where it does not apply
   int64_t updates_ = 0;
 };
 

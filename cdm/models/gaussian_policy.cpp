@@ -63,11 +63,11 @@ PolicySample composite_sample(const torch::Tensor& mean, const torch::Tensor& ra
 
 float softplus(float x) { return std::max(x, 0.0f) + std::log1p(std::exp(-std::abs(x))); }
 
-// B rows of the sample: mean and raw log-std rows (leading dimensions ld_mean, ld_raw; ε, the
-// outputs contiguous [B, m]) into action, log_prob and mean_action (either of the last two may be
-// null). The one kernel of SampleFunction and of act_into().
-void sample_rows(const float* mu, int64_t ld_mean, const float* r, int64_t ld_raw, const float* e, const float* c,
-                 const float* sc, int64_t B, int64_t m, double lo, double hi, float* a, float* lp, float* ma) {
+}  // namespace
+
+void GaussianPolicyImpl::sample_rows(const float* mu, int64_t ld_mean, const float* r, int64_t ld_raw, const float* e,
+                                     const float* c, const float* sc, int64_t B, int64_t m, double lo, double hi,
+                                     float* a, float* lp, float* ma) {
   const float flo = static_cast<float>(lo), fhi = static_cast<float>(hi), log2 = std::log(2.0f);
   float log_scale = 0.0f;
   for (int64_t j = 0; j < m; ++j) log_scale += std::log(sc[j]);
@@ -86,6 +86,35 @@ void sample_rows(const float* mu, int64_t ld_mean, const float* r, int64_t ld_ra
   }
 }
 
+void GaussianPolicyImpl::sample_rows_backward(const float* mu, int64_t ld_mean, const float* r, int64_t ld_raw,
+                                              const float* e, const float* sc, int64_t B, int64_t m, double lo,
+                                              double hi, const float* g_action, const float* g_log_prob,
+                                              const float* g_mean_action, float* g_mean, int64_t ld_g_mean,
+                                              float* g_raw, int64_t ld_g_raw) {
+  const float flo = static_cast<float>(lo), fhi = static_cast<float>(hi);
+  for (int64_t i = 0; i < B; ++i) {
+    const float g_lp = g_log_prob != nullptr ? g_log_prob[i] : 0.0f;
+    for (int64_t j = 0; j < m; ++j) {
+      const int64_t k = i * m + j;
+      const float mean = mu[i * ld_mean + j], raw = r[i * ld_raw + j];
+      const float ls = std::min(std::max(raw, flo), fhi), std_ = std::exp(ls);
+      const float t = std::tanh(mean + std_ * e[k]);
+      // d log π / du = 2 tanh(u); d a / du = s (1 − tanh²(u)).
+      const float g_u = (g_action != nullptr ? g_action[k] * sc[j] * (1.0f - t * t) : 0.0f) + g_lp * 2.0f * t;
+      float g = g_u;
+      if (g_mean_action != nullptr) {
+        const float tm = std::tanh(mean);
+        g += g_mean_action[k] * sc[j] * (1.0f - tm * tm);
+      }
+      g_mean[i * ld_g_mean + j] = g;
+      // Through the clamp where the raw value lies within its bounds (as clamp's gradient).
+      g_raw[i * ld_g_raw + j] = raw >= flo && raw <= fhi ? g_u * std_ * e[k] - g_lp : 0.0f;
+    }
+  }
+}
+
+namespace {
+
 // composite_sample as one node on contiguous float32 CPU tensors [B, m]: one loop forward, one loop
 // backward (a double backward goes through the composite ops instead).
 class SampleFunction : public torch::autograd::Function<SampleFunction> {
@@ -97,7 +126,7 @@ class SampleFunction : public torch::autograd::Function<SampleFunction> {
     const int64_t B = mean.size(0), m = mean.size(1);
     auto action = torch::empty_like(mean), mean_action = torch::empty_like(mean);
     auto log_prob = torch::empty({B}, mean.options());
-    sample_rows(mean.data_ptr<float>(), m, raw_log_std.data_ptr<float>(), m, eps.data_ptr<float>(),
+    GaussianPolicyImpl::sample_rows(mean.data_ptr<float>(), m, raw_log_std.data_ptr<float>(), m, eps.data_ptr<float>(),
                 center.data_ptr<float>(), scale.data_ptr<float>(), B, m, lo, hi, action.data_ptr<float>(),
                 log_prob.data_ptr<float>(), mean_action.data_ptr<float>());
     ctx->save_for_backward({mean, raw_log_std, eps, center, scale});
@@ -131,31 +160,10 @@ class SampleFunction : public torch::autograd::Function<SampleFunction> {
       const auto ga = grads[0].defined() ? grads[0].contiguous() : torch::Tensor();
       const auto glp = grads[1].defined() ? grads[1].contiguous() : torch::Tensor();
       const auto gma = grads[2].defined() ? grads[2].contiguous() : torch::Tensor();
-      const float *mu = mean.data_ptr<float>(), *r = raw.data_ptr<float>(), *e = eps.data_ptr<float>();
-      const float* sc = scale.data_ptr<float>();
-      const float* pa = ga.defined() ? ga.data_ptr<float>() : nullptr;
-      const float* plp = glp.defined() ? glp.data_ptr<float>() : nullptr;
-      const float* pma = gma.defined() ? gma.data_ptr<float>() : nullptr;
-      float *gm = g_mean.data_ptr<float>(), *gr = g_raw.data_ptr<float>();
-      const float flo = static_cast<float>(lo), fhi = static_cast<float>(hi);
-      for (int64_t i = 0; i < B; ++i) {
-        const float g_lp = plp != nullptr ? plp[i] : 0.0f;
-        for (int64_t j = 0; j < m; ++j) {
-          const int64_t k = i * m + j;
-          const float ls = std::min(std::max(r[k], flo), fhi), std_ = std::exp(ls);
-          const float t = std::tanh(mu[k] + std_ * e[k]);
-          // d log π / du = 2 tanh(u); d a / du = s (1 − tanh²(u)).
-          const float g_u = (pa != nullptr ? pa[k] * sc[j] * (1.0f - t * t) : 0.0f) + g_lp * 2.0f * t;
-          float g = g_u;
-          if (pma != nullptr) {
-            const float tm = std::tanh(mu[k]);
-            g += pma[k] * sc[j] * (1.0f - tm * tm);
-          }
-          gm[k] = g;
-          // Through the clamp where the raw value lies within its bounds (as clamp's gradient).
-          gr[k] = r[k] >= flo && r[k] <= fhi ? g_u * std_ * e[k] - g_lp : 0.0f;
-        }
-      }
+      GaussianPolicyImpl::sample_rows_backward(
+          mean.data_ptr<float>(), m, raw.data_ptr<float>(), m, eps.data_ptr<float>(), scale.data_ptr<float>(), B, m, lo,
+          hi, ga.defined() ? ga.data_ptr<float>() : nullptr, glp.defined() ? glp.data_ptr<float>() : nullptr,
+          gma.defined() ? gma.data_ptr<float>() : nullptr, g_mean.data_ptr<float>(), m, g_raw.data_ptr<float>(), m);
     }
     return {g_mean, g_raw, torch::Tensor(), torch::Tensor(), torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
@@ -222,7 +230,7 @@ void GaussianPolicyImpl::act_into(const double* obs, double* action, bool determ
     } else {
       // sample()'s kernel on the workspace's output.
       const float* row = out.data_ptr<float>();
-      sample_rows(row, 2 * m, row + m, 2 * m, eps_row_.normal_().data_ptr<float>(), center.data_ptr<float>(),
+      GaussianPolicyImpl::sample_rows(row, 2 * m, row + m, 2 * m, eps_row_.normal_().data_ptr<float>(), center.data_ptr<float>(),
                   scale.data_ptr<float>(), 1, m, options_.log_std_min, options_.log_std_max,
                   act_row_.data_ptr<float>(), nullptr, nullptr);
     }

@@ -60,7 +60,23 @@ class GaussianPolicyImpl : public torch::nn::Module {
   static torch::Tensor squashed_log_prob(const torch::Tensor& eps, const torch::Tensor& log_std,
                                          const torch::Tensor& u, const torch::Tensor& scale);
 
+  // The sample's kernel on raw float32 rows: B rows of mean and raw log-std (leading dimensions ld_mean,
+  // ld_raw), ε, centre c and scale s ([B, m] and [m], contiguous) into action [B, m], log_prob [B] and
+  // mean_action [B, m] (either of the last two may be null). sample_from() and act_into() run it.
+  static void sample_rows(const float* mean, int64_t ld_mean, const float* raw_log_std, int64_t ld_raw,
+                          const float* eps, const float* center, const float* scale, int64_t B, int64_t m,
+                          double log_std_min, double log_std_max, float* action, float* log_prob, float* mean_action);
+  // Its backward: the gradients of the mean and the raw log-std (written with leading dimensions
+  // ld_g_mean, ld_g_raw) from those of action, log_prob and mean_action (each may be null: zero).
+  static void sample_rows_backward(const float* mean, int64_t ld_mean, const float* raw_log_std, int64_t ld_raw,
+                                   const float* eps, const float* scale, int64_t B, int64_t m, double log_std_min,
+                                   double log_std_max, const float* g_action, const float* g_log_prob,
+                                   const float* g_mean_action, float* g_mean, int64_t ld_g_mean, float* g_raw,
+                                   int64_t ld_g_raw);
+
   const GaussianPolicyOptions& options() const { return options_; }
+  // The network obs [B, n] → [mean, raw log-std] [B, 2m]: Linear layers with ReLU between them.
+  const torch::nn::Sequential& net() const { return net_; }
   torch::Tensor scale, center;  // buffers [m]
 
  private:

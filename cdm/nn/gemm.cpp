@@ -284,4 +284,29 @@ void linear_out(Tensor& out, const Tensor& x, const Tensor& weight, const Tensor
   sgemm_into(x, weight.t(), out, 1.0f);
 }
 
+void sgemm(char trans_a, char trans_b, int64_t m, int64_t n, int64_t k, float alpha, const float* a, int64_t lda,
+           const float* b, int64_t ldb, float beta, float* c, int64_t ldc) {
+  if (m <= 0 || n <= 0) return;
+#ifdef CDM_WITH_ONEDNN
+  if (g_backend.load(std::memory_order_relaxed) == GemmBackend::onednn) {
+    if (t_recorder != nullptr) t_recorder->push_back({trans_a, trans_b, 1, m, n, k, beta != 0.0f});
+    const dnnl_status_t status = dnnl_sgemm(trans_a, trans_b, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+    if (status != dnnl_success) throw Error("gemm: oneDNN's sgemm failed (status " + std::to_string(status) + ")");
+    return;
+  }
+#endif
+  // LibTorch's BLAS on views of the buffers (beta = 0 ignores what C held, as BLAS does).
+  auto view = [](const float* p, char trans, int64_t rows, int64_t cols, int64_t ld) {
+    auto* data = const_cast<float*>(p);
+    if (trans == 'N') return torch::from_blob(data, {rows, cols}, {ld, 1}, torch::kFloat);
+    return torch::from_blob(data, {cols, rows}, {ld, 1}, torch::kFloat).t();
+  };
+  auto out = torch::from_blob(c, {m, n}, {ldc, 1}, torch::kFloat);
+  if (k <= 0) {
+    beta == 0.0f ? out.zero_() : out.mul_(beta);
+    return;
+  }
+  torch::addmm_out(out, out, view(a, trans_a, m, k, lda), view(b, trans_b, k, n, ldb), beta, alpha);
+}
+
 }  // namespace cdm::nn

@@ -46,6 +46,13 @@ torch::Tensor linear_relu(const torch::Tensor& x, const torch::Tensor& weight, c
 // the acting path under NoGradGuard).
 void linear_out(torch::Tensor& out, const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias);
 
+// C [m, n] ← alpha · op(A) [m, k] · op(B) [k, n] + beta · C on row-major float32 CPU buffers (op: 'N' as
+// stored, 'T' transposed; lda, ldb, ldc the leading dimensions as stored), for code that keeps its own
+// buffers: oneDNN's sgemm on the oneDNN backend (recorded by GemmRecorder), LibTorch's addmm otherwise.
+// beta = 0 ignores what C held.
+void sgemm(char trans_a, char trans_b, int64_t m, int64_t n, int64_t k, float alpha, const float* a, int64_t lda,
+           const float* b, int64_t ldb, float beta, float* c, int64_t ldc);
+
 // One sgemm call of the oneDNN path: batch matrices C[m, n] = op(A)[m, k] · op(B)[k, n] (+ C).
 struct GemmCall {
   char trans_a = 'N', trans_b = 'N';

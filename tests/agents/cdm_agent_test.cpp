@@ -3,6 +3,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <torch/cuda.h>
 
 #include "cdm/agents/cdm_agent.h"
 #include "experiments/algorithms.h"
@@ -21,8 +22,8 @@ namespace {
 struct Cdm {
   std::unique_ptr<agents::Algorithm> algorithm;
   CdmAgent& agent;
-  explicit Cdm(const agents::RunConfig& c)
-      : algorithm(experiments::make_algorithm("cdm", c, torch::kCPU)),
+  explicit Cdm(const agents::RunConfig& c, torch::Device device = torch::kCPU)
+      : algorithm(experiments::make_algorithm("cdm", c, device)),
         agent(dynamic_cast<CdmAgent&>(*algorithm)) {}
   CdmAgent* operator->() { return &agent; }
 };
@@ -226,4 +227,34 @@ TEST(CdmAgent, NonFiniteParameterStopsTheRunNamingIt) {
   EXPECT_THAT(msg, HasSubstr("policy"));
   EXPECT_THAT(msg, HasSubstr("not finite"));
   EXPECT_THAT(msg, HasSubstr("iteration 4"));
+}
+
+// Algorithm 1 on a GPU: every network stays on the device, the iterations report finite losses, and a
+// checkpoint written there restores every parameter into a new agent on the device.
+TEST(CdmAgent, TrainsAndResumesOnTheGpu_CUDA) {
+  if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device";
+  const torch::Device cuda(torch::kCUDA, 0);
+  auto config = test::tiny_config();
+  config.device = "cuda";
+  cdm::testing::TempDir dir;
+  const std::string path = (dir.path() / "gpu.pt").string();
+  Cdm ca(config, cuda);
+  agents::IterationStats s;
+  for (int i = 0; i < 4; ++i) s = ca->iterate();
+  for (const char* column : {"dynamics_loss", "metric_loss", "q_loss", "stability_loss"}) {
+    EXPECT_TRUE(std::isfinite(s.value(column))) << column;
+  }
+  const auto pa = all_parameters(ca.agent);
+  for (const auto& p : pa) EXPECT_TRUE(p.device().is_cuda());
+  EXPECT_TRUE(std::isfinite(ca->evaluate(1, 3).mean));
+  agents::save_checkpoint(ca.agent, path);
+  Cdm cb(config, cuda);
+  agents::load_checkpoint(cb.agent, path);
+  const auto pb = all_parameters(cb.agent);
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_TRUE(pb[i].device().is_cuda()) << i;
+    EXPECT_TRUE(torch::equal(pa[i], pb[i])) << i;
+  }
+  EXPECT_EQ(cb->iterate().env_steps, 500);
 }

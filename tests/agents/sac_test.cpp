@@ -1,4 +1,5 @@
 #include "cdm/agents/sac.h"
+#include "cdm/agents/sac_direct_gradients.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,6 +7,7 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <torch/cuda.h>
 #include <torch/torch.h>
 
 #include "cdm/core/config.h"
@@ -196,28 +198,31 @@ TEST(SacLearner, ExtraPolicyLossGradientReachesThePolicy) {
 }
 
 TEST(SacLearner, ActorStepLeavesTheCriticGradientsAlone) {
-  auto cfg = small_config();
-  auto make = [&] {
-    seed_torch(5);
-    return std::make_unique<SacLearner>(4, 3, std::vector<double>{}, std::vector<double>{}, cfg, kCpu);
-  };
-  auto plain = make(), through_critic = make();
-  const auto batch = random_batch(32, 4, 3, 6);
-  auto* critic_owner = through_critic.get();
-  const ExtraPolicyLoss extra = [critic_owner](models::GaussianPolicy& p, const torch::Tensor& obs) {
-    return -critic_owner->critic()->min_q(obs, p->mean_action(obs)).mean();
-  };
-  seed_torch(1);
-  plain->update(batch);
-  seed_torch(1);
-  through_critic->update(batch, extra);
-  // Critic gradients come from the critic step alone, even when the actor loss runs through it.
-  const auto a = plain->critic()->parameters(), b = through_critic->critic()->parameters();
-  for (size_t i = 0; i < a.size(); ++i) {
-    ASSERT_TRUE(a[i].grad().defined());
-    EXPECT_TRUE(torch::equal(a[i].grad(), b[i].grad())) << "parameter " << i;
+  for (const bool direct : {true, false}) {
+    auto cfg = small_config();
+    cfg.direct_gradients = direct;
+    auto make = [&] {
+      seed_torch(5);
+      return std::make_unique<SacLearner>(4, 3, std::vector<double>{}, std::vector<double>{}, cfg, kCpu);
+    };
+    auto plain = make(), through_critic = make();
+    const auto batch = random_batch(32, 4, 3, 6);
+    auto* critic_owner = through_critic.get();
+    const ExtraPolicyLoss extra = [critic_owner](models::GaussianPolicy& p, const torch::Tensor& obs) {
+      return -critic_owner->critic()->min_q(obs, p->mean_action(obs)).mean();
+    };
+    seed_torch(1);
+    plain->update(batch);
+    seed_torch(1);
+    through_critic->update(batch, extra);
+    // Critic gradients come from the critic step alone, even when the actor loss runs through it.
+    const auto a = plain->critic()->parameters(), b = through_critic->critic()->parameters();
+    for (size_t i = 0; i < a.size(); ++i) {
+      ASSERT_TRUE(a[i].grad().defined());
+      EXPECT_TRUE(torch::equal(a[i].grad(), b[i].grad())) << "parameter " << i << " direct " << direct;
+    }
+    EXPECT_TRUE(all_equal(clone_all(a), clone_all(b))) << direct;
   }
-  EXPECT_TRUE(all_equal(clone_all(a), clone_all(b)));
 }
 
 TEST(SacLearner, TemperatureStepFollowsTheEntropyGap) {
@@ -457,6 +462,112 @@ TEST(SacLearner, BellmanTargetStopsAtTerminalTransitions) {
       EXPECT_GT(std::abs(q_loss - reward_only), 0.05 * reward_only);
     }
   }
+}
+
+// On a GPU the learner starts from the same parameters as on the CPU (initialised there, then moved),
+// keeps every parameter and log α on the device and updates them to finite values.
+TEST(SacLearner, UpdatesOnTheGpu_CUDA) {
+  if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device";
+  const torch::Device cuda(torch::kCUDA, 0);
+  seed_torch(5);
+  SacLearner cpu(4, 2, {}, {}, small_config(), kCpu);
+  seed_torch(5);
+  SacLearner gpu(4, 2, {}, {}, small_config(), cuda);
+  const auto a = state_of(cpu), b = state_of(gpu);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(b[i].device().is_cuda()) << i;
+    EXPECT_TRUE(torch::equal(a[i], b[i].cpu())) << i;
+  }
+  auto batch = random_batch(64, 4, 2, 3);
+  batch.obs = batch.obs.to(cuda);
+  batch.act = batch.act.to(cuda);
+  batch.reward = batch.reward.to(cuda);
+  batch.next_obs = batch.next_obs.to(cuda);
+  batch.terminated = batch.terminated.to(cuda);
+  {
+    torch::NoGradGuard no_grad;
+    EXPECT_TRUE(torch::allclose(cpu.policy()->mean_action(batch.obs.cpu()),
+                                gpu.policy()->mean_action(batch.obs).cpu(), 1e-5, 1e-6));
+  }
+  for (int i = 0; i < 5; ++i) {
+    const auto stats = gpu.update(batch);
+    EXPECT_TRUE(std::isfinite(stats.q_loss.item<double>()));
+  }
+  const auto after = state_of(gpu);
+  for (size_t i = 0; i < after.size(); ++i) {
+    EXPECT_TRUE(after[i].device().is_cuda()) << i;
+    EXPECT_TRUE(torch::isfinite(after[i]).all().item<bool>()) << i;
+  }
+  EXPECT_FALSE(all_equal(b, after));
+}
+
+// The direct gradients (no autograd) against autograd's: same losses, gradients, steps and random
+// stream, over several updates, with a deeper policy, an action box, gradient clipping, terminal
+// transitions, a log-std output held beyond its clamp on one action dimension, and in the last two
+// updates an extra policy loss that draws random numbers and runs through the critic.
+TEST(SacLearner, DirectGradientsEqualAutogradsOverSeveralUpdates) {
+  auto cfg = small_config(24);
+  cfg.hidden_layers = 3;
+  cfg.grad_clip = 0.5;
+  const std::vector<double> lo{-2.0, 0.0, -1.0}, hi{2.0, 3.0, 1.0};
+  auto make = [&](bool direct) {
+    auto c = cfg;
+    c.direct_gradients = direct;
+    seed_torch(11);
+    auto l = std::make_unique<SacLearner>(5, 3, lo, hi, c, kCpu);
+    torch::NoGradGuard no_grad;
+    // The last layer's bias of log-std dimension 2 far above log_std_max: the clamp's zero gradient.
+    auto& bias = l->policy()->net()->children().back()->as<torch::nn::Linear>()->bias;
+    bias[3 + 2].fill_(5.0);
+    return l;
+  };
+  auto with = make(true), without = make(false);
+  auto extra_for = [](SacLearner* owner) -> ExtraPolicyLoss {
+    return [owner](models::GaussianPolicy& p, const torch::Tensor& obs) {
+      const auto noisy = obs + 0.1 * torch::randn_like(obs);
+      return 0.3 * p->mean_action(noisy).square().mean() - 0.01 * owner->critic()->min_q(obs, p->sample(obs).action).mean();
+    };
+  };
+  for (int step = 0; step < 4; ++step) {
+    const auto batch = random_batch(48, 5, 3, 20 + step);
+    const bool extra = step >= 2;
+    seed_torch(100 + step);
+    const auto a = extra ? with->update(batch, extra_for(with.get())) : with->update(batch);
+    const auto draw_a = torch::randn({4});
+    seed_torch(100 + step);
+    const auto b = extra ? without->update(batch, extra_for(without.get())) : without->update(batch);
+    const auto draw_b = torch::randn({4});
+    EXPECT_TRUE(torch::equal(draw_a, draw_b)) << "the two paths consumed the random stream differently";
+    EXPECT_NEAR(a.q_loss.item<double>(), b.q_loss.item<double>(), 1e-4 * (1 + std::abs(b.q_loss.item<double>())));
+    EXPECT_NEAR(a.policy_loss.item<double>(), b.policy_loss.item<double>(), 1e-4);
+    EXPECT_NEAR(a.entropy.item<double>(), b.entropy.item<double>(), 1e-4);
+    EXPECT_NEAR(a.extra_loss.item<double>(), b.extra_loss.item<double>(), 1e-5);
+    if (!extra) EXPECT_EQ(a.extra_loss.item<double>(), 0.0);
+    const auto pa = with->policy()->parameters(), pb = without->policy()->parameters();
+    const auto ca = with->critic()->parameters(), cb = without->critic()->parameters();
+    for (size_t i = 0; i < pa.size(); ++i) {
+      EXPECT_TRUE(torch::allclose(pa[i].grad(), pb[i].grad(), 1e-4, 1e-6)) << "policy grad " << i << " step " << step;
+      EXPECT_TRUE(torch::allclose(pa[i], pb[i], 1e-4, 1e-6)) << "policy " << i << " step " << step;
+    }
+    for (size_t i = 0; i < ca.size(); ++i) {
+      EXPECT_TRUE(torch::allclose(ca[i].grad(), cb[i].grad(), 1e-4, 1e-6)) << "critic grad " << i << " step " << step;
+      EXPECT_TRUE(torch::allclose(ca[i], cb[i], 1e-4, 1e-6)) << "critic " << i << " step " << step;
+    }
+    EXPECT_TRUE(torch::allclose(with->log_alpha(), without->log_alpha(), 1e-5, 1e-6));
+  }
+  // The clamped dimension's raw log-std received no gradient on either path.
+  const auto& grad = with->policy()->net()->children().back()->as<torch::nn::Linear>()->bias.grad();
+  EXPECT_EQ(grad[3 + 2].item<double>(), 0.0);
+}
+
+// Networks in float64 take the autograd path.
+TEST(SacLearner, DirectGradientsApplyOnlyToFloatCpuNetworks) {
+  seed_torch(12);
+  SacLearner learner(3, 1, {}, {}, small_config(), kCpu);
+  EXPECT_TRUE(SacDirectGradients::supports(learner.policy(), learner.critic(), learner.target_critic()));
+  learner.policy()->to(torch::kDouble);
+  EXPECT_FALSE(SacDirectGradients::supports(learner.policy(), learner.critic(), learner.target_critic()));
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <torch/cuda.h>
 
 #include "cdm/core/error.h"
 #include "cdm/core/random.h"
@@ -229,4 +230,34 @@ TEST(DynamicsEnsemble, AConstantInputIsCentredButNotScaledAndTheMetricDoesTheSam
   metric->set_input_normalization(torch::tensor({0.0, 0.25}), torch::tensor({0.5, 0.0}));
   EXPECT_DOUBLE_EQ(metric->in_std[0].item<double>(), 0.5);
   EXPECT_DOUBLE_EQ(metric->in_std[1].item<double>(), 1.0);
+}
+
+// The ensemble and the metric moved to a GPU give the CPU's predictions, tangents and metric values
+// (float32, rounding only), and a training step there keeps every parameter and buffer on the device.
+TEST(DynamicsEnsemble, GpuMatchesTheCpu_CUDA) {
+  if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device";
+  const torch::Device cuda(torch::kCUDA, 0);
+  seed_torch(8);
+  DynamicsEnsembleConfig c;
+  c.hidden = 64;
+  DynamicsEnsemble model(4, 2, c);
+  models::ContractionMetric metric(4, models::ContractionMetricConfig{});
+  model->eval();
+  const auto x = torch::randn({32, 4}), u = torch::randn({32, 2});
+  const auto dx = torch::randn({32, 4}), du = torch::randn({32, 2});
+  const auto [next, d_next] = model->predict_members_tangent(x, u, dx, du);
+  const auto m = metric->forward(x);
+  model->to(cuda);
+  metric->to(cuda);
+  const auto [next_g, d_next_g] = model->predict_members_tangent(x.to(cuda), u.to(cuda), dx.to(cuda), du.to(cuda));
+  EXPECT_TRUE(torch::allclose(next, next_g.cpu(), 1e-4, 1e-5));
+  EXPECT_TRUE(torch::allclose(d_next, d_next_g.cpu(), 1e-4, 1e-5));
+  EXPECT_TRUE(torch::allclose(m, metric->forward(x.to(cuda)).cpu(), 1e-4, 1e-5));
+  model->train();
+  models::EnsembleTrainer trainer(model, models::OptimizerConfig{});
+  const auto obs = torch::randn({c.members, 64, 4}, cuda), act = torch::randn({c.members, 64, 2}, cuda);
+  const double loss = trainer.step(obs, act, obs + 0.1 * torch::randn_like(obs));
+  EXPECT_TRUE(std::isfinite(loss));
+  for (const auto& p : model->parameters()) EXPECT_TRUE(p.device().is_cuda());
+  for (const auto& b : model->buffers()) EXPECT_TRUE(b.device().is_cuda());
 }

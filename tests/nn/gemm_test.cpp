@@ -203,3 +203,33 @@ TEST(Gemm, FusedReluEqualsReluOfTheProductToSecondOrder) {
   EXPECT_TRUE(close(nn::linear_relu(x, w, bl), fused));
   EXPECT_TRUE(close(nn::baddbmm_relu(bias, a, b), torch::relu(torch::baddbmm(bias, a, b))));
 }
+
+// The raw-buffer sgemm on both backends: every transpose combination, leading dimensions wider than
+// the matrices, alpha and beta (beta = 0 ignores a NaN already in C), against torch::mm.
+TEST(Gemm, RawSgemmEqualsLibTorchOnBothBackendsForEveryLayout) {
+  seed_torch(9);
+  const int64_t m = 5, n = 7, k = 3, pad = 2;
+  for (const auto backend : {nn::GemmBackend::onednn, nn::GemmBackend::libtorch}) {
+    BackendScope scope(backend);
+    for (const char ta : {'N', 'T'}) {
+      for (const char tb : {'N', 'T'}) {
+        // Stored matrices with padded rows: A is [m, k] ('N') or [k, m] ('T'), B is [k, n] or [n, k].
+        const int64_t a_rows = ta == 'N' ? m : k, a_cols = ta == 'N' ? k : m;
+        const int64_t b_rows = tb == 'N' ? k : n, b_cols = tb == 'N' ? n : k;
+        const auto a_store = torch::randn({a_rows, a_cols + pad}), b_store = torch::randn({b_rows, b_cols + pad});
+        const auto a = a_store.narrow(1, 0, a_cols), b = b_store.narrow(1, 0, b_cols);
+        const auto op_a = ta == 'N' ? a : a.t(), op_b = tb == 'N' ? b : b.t();
+        for (const float beta : {0.0f, 0.5f}) {
+          auto c_store = torch::randn({m, n + pad});
+          if (beta == 0.0f) c_store[0][0] = std::numeric_limits<float>::quiet_NaN();
+          const auto want = 1.5 * torch::mm(op_a, op_b) + beta * (beta == 0.0f ? torch::zeros({m, n})
+                                                                               : c_store.narrow(1, 0, n));
+          nn::sgemm(ta, tb, m, n, k, 1.5f, a_store.data_ptr<float>(), a_cols + pad, b_store.data_ptr<float>(),
+                    b_cols + pad, beta, c_store.data_ptr<float>(), n + pad);
+          EXPECT_TRUE(close(c_store.narrow(1, 0, n), want)) << nn::to_string(backend) << " " << ta << tb << " beta "
+                                                            << beta;
+        }
+      }
+    }
+  }
+}
