@@ -116,11 +116,12 @@ stage "build cdm, cdm_tests, cdm_bench (-j $jobs)" "$build_limit" cmake --build 
 if ldd "$build/bin/cdm" | grep -q "not found"; then stop "unresolved libraries: $(ldd "$build/bin/cdm" | grep 'not found' | tr -s ' \t' ' ')"; fi
 bin=$build/bin
 
-# ---- Tests: the GPU ones, then the units that a different LibTorch could change
+# ---- Tests: the GPU ones, then the units that a different LibTorch could change (not Gemm.*: the
+# image has no oneDNN library, the layers' products are LibTorch's there)
 stage "tests *_CUDA" 180 "$bin/cdm_tests" --gtest_filter='*_CUDA*' --gtest_brief=1
 grep -E "^\[  (PASSED|SKIPPED|FAILED) " "$log" | tail -n 20 | sed 's/^/  /' >>"$res"
 stage "unit tests (nn, models, contraction, agents) on this LibTorch" 240 "$bin/cdm_tests" \
-  --gtest_filter='Sac*:DynamicsEnsemble*:ContractionMetric*:Displacement*:ContractionLoss*:GaussianPolicy*:Fused*:Gemm*:CdmAgent*:-*_CUDA*' \
+  --gtest_filter='Sac*:DynamicsEnsemble*:ContractionMetric*:Displacement*:ContractionLoss*:GaussianPolicy*:CdmAgent*:-*_CUDA*' \
   --gtest_brief=1
 
 # ---- Benchmarks: the GPU, then one CPU thread of the same machine

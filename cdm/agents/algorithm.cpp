@@ -50,7 +50,9 @@ void load_checkpoint(Algorithm& algorithm, const std::string& path) {
   const auto content = read_checksummed(path, kCheckpointMagic);
   torch::serialize::InputArchive ar;
   try {
-    ar.load_from(content.payload.data(), content.payload.size());
+    // Read onto the CPU: every piece is then copied onto the device of what it is loaded into, so that a
+    // checkpoint written on a GPU loads on a machine without one, and the other way round.
+    ar.load_from(content.payload.data(), content.payload.size(), torch::kCPU);
   } catch (const std::exception& e) {
     // LibTorch's archive reader raises c10::Error, and std::out_of_range or std::bad_alloc for
     // some malformed archives.

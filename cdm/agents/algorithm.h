@@ -112,7 +112,9 @@ void save_checkpoint(const Algorithm& algorithm, const std::string& path);
 // checksum or length does not match), or one whose fingerprint differs from the algorithm's
 // (another environment, algorithm or network size) throws cdm::InputError naming the file before
 // anything changes; an archive found incomplete part-way also throws, and the algorithm must not be
-// used afterwards. Checkpoints written before the frame existed (a bare archive) still load.
+// used afterwards. Checkpoints written before the frame existed (a bare archive) still load. The
+// tensors are read onto the CPU and copied onto the algorithm's device: a checkpoint written on a GPU
+// loads into an algorithm on the CPU and the other way round.
 void load_checkpoint(Algorithm& algorithm, const std::string& path);
 
 }  // namespace cdm::agents

@@ -230,7 +230,8 @@ TEST(CdmAgent, NonFiniteParameterStopsTheRunNamingIt) {
 }
 
 // Algorithm 1 on a GPU: every network stays on the device, the iterations report finite losses, and a
-// checkpoint written there restores every parameter into a new agent on the device.
+// checkpoint written there restores every parameter into a new agent on the device and into one on
+// the CPU.
 TEST(CdmAgent, TrainsAndResumesOnTheGpu_CUDA) {
   if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device";
   const torch::Device cuda(torch::kCUDA, 0);
@@ -257,4 +258,14 @@ TEST(CdmAgent, TrainsAndResumesOnTheGpu_CUDA) {
     EXPECT_TRUE(torch::equal(pa[i], pb[i])) << i;
   }
   EXPECT_EQ(cb->iterate().env_steps, 500);
+  // The same checkpoint into an agent on the CPU.
+  auto cpu_config = test::tiny_config();
+  Cdm cc(cpu_config);
+  agents::load_checkpoint(cc.agent, path);
+  const auto pc = all_parameters(cc.agent);
+  for (size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_TRUE(pc[i].device().is_cpu()) << i;
+    EXPECT_TRUE(torch::equal(pa[i].cpu(), pc[i])) << i;
+  }
+  EXPECT_EQ(cc->iterate().env_steps, 500);
 }
