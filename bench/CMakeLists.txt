@@ -9,6 +9,10 @@ cdm_link_allocator(cdm_bench)
 # published schedule per 1,000 env steps (BM_TrainSteps/mbpo, minutes each) is left out: its code is
 # BM_TrainSteps' for SAC and CDM, and BM_MbpoIteration runs MBPO's.
 if(CDM_BUILD_TESTS)
-  add_test(NAME bench.smoke COMMAND cdm_bench --benchmark_min_time=0.001 --benchmark_filter=-BM_TrainSteps/mbpo)
+  add_test(NAME bench.smoke COMMAND cdm_bench --device=cpu --benchmark_min_time=0.001 --benchmark_filter=-BM_TrainSteps/mbpo)
   set_tests_properties(bench.smoke PROPERTIES LABELS "fast" TIMEOUT 600)
+  # A device that is not there is an error naming it (no GPU here; on a GPU machine, index 99).
+  add_test(NAME bench.device_error COMMAND cdm_bench --device=cuda:99)
+  set_tests_properties(bench.device_error PROPERTIES LABELS "fast"
+    PASS_REGULAR_EXPRESSION "error: device 'cuda:99'( requested but CUDA is not available|: only [0-9]+ CUDA device)")
 endif()

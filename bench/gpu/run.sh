@@ -120,7 +120,7 @@ bin=$build/bin
 # image has no oneDNN library, the layers' products are LibTorch's there)
 stage "tests *_CUDA" 180 "$bin/cdm_tests" --gtest_filter='*_CUDA*' --gtest_brief=1
 grep -E "^\[  (PASSED|SKIPPED|FAILED) " "$log" | tail -n 20 | sed 's/^/  /' >>"$res"
-stage "unit tests (nn, models, contraction, agents) on this LibTorch" 240 "$bin/cdm_tests" \
+stage "unit tests (models, contraction, agents) on this LibTorch" 240 "$bin/cdm_tests" \
   --gtest_filter='Sac*:DynamicsEnsemble*:ContractionMetric*:Displacement*:ContractionLoss*:GaussianPolicy*:CdmAgent*:-*_CUDA*' \
   --gtest_brief=1
 
