@@ -125,7 +125,7 @@ SacStats SacLearner::update(const data::Batch& b, const ExtraPolicyLoss& extra_p
   const auto alpha = log_alpha_.detach().exp();  // [1]
   stats.alpha = alpha.squeeze();
 
-  const bool direct = direct_ && SacDirectGradients::supports(policy_, critic_, target_critic_);
+  const bool direct = direct_ && direct_->bind();
   const auto scalar = [this](double v) { return torch::full({}, v, torch::TensorOptions().device(device_)); };
 
   // Critic: y = r + γ(1 − d)(min_i Q̄_i(s', a') − α log π(a'|s')), a' ~ π(·|s').

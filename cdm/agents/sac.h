@@ -16,10 +16,8 @@
 #include "cdm/nn/adam.h"
 
 namespace cdm::agents {
-class SacDirectGradients;
-}
 
-namespace cdm::agents {
+class SacDirectGradients;
 
 // Hyper-parameters of the SAC learner (config section `sac`); defaults from the paper
 // (Section 7.1.3) and the common SAC settings (BASELINES.md).

@@ -45,6 +45,33 @@ std::vector<nn::EnsembleLinearImpl*> critic_layers(const models::TwinQ& q) {
   return out;
 }
 
+// The networks' layers, when they allow the direct path: float32 contiguous CPU parameters, a policy
+// of Linear layers with biases and ReLU between them, two-member critics ending in one output.
+struct Layers {
+  std::vector<const torch::nn::Linear::Impl*> policy;
+  std::vector<nn::EnsembleLinearImpl*> critic, target;
+};
+
+bool collect(const models::GaussianPolicy& policy, const models::TwinQ& critic, const models::TwinQ& target,
+             Layers& out) {
+  out.policy = policy_linears(policy);
+  out.critic = critic_layers(critic);
+  out.target = critic_layers(target);
+  if (out.policy.empty() || out.critic.empty() || out.critic.size() != out.target.size() ||
+      out.critic.back()->out != 1 || !plain_float_cpu(policy->center) || !plain_float_cpu(policy->scale)) {
+    return false;
+  }
+  for (const auto* lin : out.policy) {
+    if (!lin->bias.defined() || !plain_float_cpu(lin->weight) || !plain_float_cpu(lin->bias)) return false;
+  }
+  for (const auto* layers : {&out.critic, &out.target}) {
+    for (const auto* layer : *layers) {
+      if (layer->members != 2 || !plain_float_cpu(layer->weight) || !plain_float_cpu(layer->bias)) return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 SacDirectGradients::SacDirectGradients(models::GaussianPolicy policy, models::TwinQ critic,
@@ -59,33 +86,24 @@ SacDirectGradients::SacDirectGradients(models::GaussianPolicy policy, models::Tw
 
 bool SacDirectGradients::supports(const models::GaussianPolicy& policy, const models::TwinQ& critic,
                                   const models::TwinQ& target_critic) {
-  const auto linears = policy_linears(policy);
-  if (linears.empty()) return false;
-  for (const auto* lin : linears) {
-    if (!plain_float_cpu(lin->weight) || !plain_float_cpu(lin->bias)) return false;
-  }
-  if (!plain_float_cpu(policy->center) || !plain_float_cpu(policy->scale)) return false;
-  for (const auto* q : {&critic, &target_critic}) {
-    const auto layers = critic_layers(*q);
-    if (layers.empty() || layers.back()->out != 1) return false;
-    for (const auto* layer : layers) {
-      if (layer->members != 2 || !plain_float_cpu(layer->weight) || !plain_float_cpu(layer->bias)) return false;
-    }
-  }
-  return true;
+  Layers layers;
+  return collect(policy, critic, target_critic, layers);
 }
 
-// The parameters' current buffers: a load() copies into them, but .grad may have been replaced or
-// dropped by the autograd path in between.
-void SacDirectGradients::bind() {
+// The parameters' current buffers (a load() copies into them, but .grad may have been replaced or
+// dropped by the autograd path in between), after the checks of supports(): one walk over the
+// networks per update.
+bool SacDirectGradients::bind() {
+  Layers layers;
+  if (!collect(policy_, critic_, target_, layers)) return false;
   pi_.layers.clear();
-  for (const auto* lin : policy_linears(policy_)) {
+  for (const auto* lin : layers.policy) {
     pi_.layers.push_back({lin->weight.data_ptr<float>(), lin->bias.data_ptr<float>(), grad_buffer(lin->weight),
                           grad_buffer(lin->bias), lin->weight.size(1), lin->weight.size(0), false});
   }
-  const auto bind_twin = [](const models::TwinQ& q, Net* nets, bool grads) {
+  const auto bind_twin = [](const std::vector<nn::EnsembleLinearImpl*>& layers, Net* nets, bool grads) {
     for (int k = 0; k < 2; ++k) nets[k].layers.clear();
-    for (auto* layer : critic_layers(q)) {
+    for (auto* layer : layers) {
       const int64_t in = layer->in, out = layer->out;
       float* gw = grads ? grad_buffer(layer->weight) : nullptr;
       float* gb = grads ? grad_buffer(layer->bias) : nullptr;
@@ -96,8 +114,9 @@ void SacDirectGradients::bind() {
       }
     }
   };
-  bind_twin(critic_, q_, true);
-  bind_twin(target_, target_q_, false);
+  bind_twin(layers.critic, q_, true);
+  bind_twin(layers.target, target_q_, false);
+  return true;
 }
 
 void SacDirectGradients::Net::forward(const float* x, int64_t B) {
@@ -185,7 +204,6 @@ void SacDirectGradients::sample(const float* obs, int64_t B, Net& policy, torch:
 }
 
 double SacDirectGradients::critic(const data::Batch& batch, float alpha, float gamma) {
-  bind();
   const int64_t B = batch.obs.size(0), n = obs_dim_, m = act_dim_;
   const auto obs = batch.obs.contiguous(), act = batch.act.contiguous(), next = batch.next_obs.contiguous();
   const auto reward = batch.reward.contiguous(), terminated = batch.terminated.contiguous();
@@ -220,7 +238,6 @@ double SacDirectGradients::critic(const data::Batch& batch, float alpha, float g
 }
 
 SacDirectGradients::ActorResult SacDirectGradients::actor(const data::Batch& batch, float alpha) {
-  bind();
   const int64_t B = batch.obs.size(0), n = obs_dim_, m = act_dim_;
   const auto obs = batch.obs.contiguous();
   const float* s = obs.data_ptr<float>();

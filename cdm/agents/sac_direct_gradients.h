@@ -3,8 +3,8 @@
 // backward passes of its tanh-Gaussian policy and twin critic on raw float32 buffers (nn::sgemm for
 // the products, loops for bias, ReLU, the squashed sample and the losses), reused from update to
 // update. At small networks (2 × 64, batch 100) the autograd path's time is mostly LibTorch's
-// per-operation work (dispatch, graph, tensor allocation); here an update is about 40 products and a
-// dozen loops. It applies to float32 CPU networks of Linear/ReLU layers; SacLearner uses it when
+// per-operation work (dispatch, graph, tensor allocation); here an update is 45 products (two hidden
+// layers) and a dozen loops. It applies to float32 CPU networks of Linear/ReLU layers; SacLearner uses it when
 // `sac.direct_gradients` is on (an extra policy loss's gradient is added by autograd). It computes the autograd path's
 // losses and gradients up to float rounding and draws ε from LibTorch's generator in the same order
 // and shapes, so that the two paths consume one random stream alike.
@@ -22,13 +22,18 @@ namespace cdm::agents {
 
 class SacDirectGradients {
  public:
-  // The networks the gradients are for (handles: their parameters are read at each call).
+  // The networks the gradients are for (handles: bind() takes their current buffers at each update).
   SacDirectGradients(models::GaussianPolicy policy, models::TwinQ critic, models::TwinQ target_critic);
 
   // Whether the networks allow it: float32 contiguous CPU parameters, a policy of Linear layers
   // with biases and ReLU between them, critics of two members.
   static bool supports(const models::GaussianPolicy& policy, const models::TwinQ& critic,
                        const models::TwinQ& target_critic);
+
+  // Binds the networks' parameter and gradient buffers for one update; false (nothing bound, nothing
+  // changed) where they no longer allow it (moved to another device or type). Call it, and have it
+  // return true, before critic() and actor() of each update.
+  bool bind();
 
   // The critic step: y = r + γ(1 − d)(min_i Q̄_i(s', a') − α log π(a'|s')), a' ~ π(·|s'); writes the
   // gradient of MSE(Q_1, y) + MSE(Q_2, y) into the critic parameters' .grad and returns that loss.
@@ -65,7 +70,6 @@ class SacDirectGradients {
     void backward(const float* x, const float* d_out, int64_t B, bool weights, bool input);
   };
 
-  void bind();
   static void fill_input(std::vector<float>& xa, const float* s, const float* a, int64_t B, int64_t n, int64_t m);
   void sample(const float* obs, int64_t B, Net& policy, torch::Tensor& eps, std::vector<float>& action,
               std::vector<float>& log_prob);

@@ -126,9 +126,10 @@ class SampleFunction : public torch::autograd::Function<SampleFunction> {
     const int64_t B = mean.size(0), m = mean.size(1);
     auto action = torch::empty_like(mean), mean_action = torch::empty_like(mean);
     auto log_prob = torch::empty({B}, mean.options());
-    GaussianPolicyImpl::sample_rows(mean.data_ptr<float>(), m, raw_log_std.data_ptr<float>(), m, eps.data_ptr<float>(),
-                center.data_ptr<float>(), scale.data_ptr<float>(), B, m, lo, hi, action.data_ptr<float>(),
-                log_prob.data_ptr<float>(), mean_action.data_ptr<float>());
+    GaussianPolicyImpl::sample_rows(mean.data_ptr<float>(), m, raw_log_std.data_ptr<float>(), m,
+                                    eps.data_ptr<float>(), center.data_ptr<float>(), scale.data_ptr<float>(), B, m, lo,
+                                    hi, action.data_ptr<float>(), log_prob.data_ptr<float>(),
+                                    mean_action.data_ptr<float>());
     ctx->save_for_backward({mean, raw_log_std, eps, center, scale});
     ctx->saved_data["lo"] = lo;
     ctx->saved_data["hi"] = hi;
@@ -185,7 +186,8 @@ PolicySample GaussianPolicyImpl::sample(const torch::Tensor& obs) {
 PolicySample GaussianPolicyImpl::sample_from(const torch::Tensor& mean, const torch::Tensor& raw_log_std,
                                              const torch::Tensor& eps) {
   const int64_t m = options_.act_dim;
-  if (!mean.defined() || !raw_log_std.defined() || !eps.defined() || mean.dim() < 1 || mean.size(-1) != m || raw_log_std.sizes() != mean.sizes() || eps.sizes() != mean.sizes() ||
+  if (!mean.defined() || !raw_log_std.defined() || !eps.defined() || mean.dim() < 1 || mean.size(-1) != m ||
+      raw_log_std.sizes() != mean.sizes() || eps.sizes() != mean.sizes() ||
       raw_log_std.scalar_type() != mean.scalar_type() || eps.scalar_type() != mean.scalar_type() ||
       raw_log_std.device() != mean.device() || eps.device() != mean.device()) {
     throw Error(fmt::format("GaussianPolicy::sample_from: mean, raw log-std and eps must share one shape [.., {}], "
@@ -230,9 +232,9 @@ void GaussianPolicyImpl::act_into(const double* obs, double* action, bool determ
     } else {
       // sample()'s kernel on the workspace's output.
       const float* row = out.data_ptr<float>();
-      GaussianPolicyImpl::sample_rows(row, 2 * m, row + m, 2 * m, eps_row_.normal_().data_ptr<float>(), center.data_ptr<float>(),
-                  scale.data_ptr<float>(), 1, m, options_.log_std_min, options_.log_std_max,
-                  act_row_.data_ptr<float>(), nullptr, nullptr);
+      sample_rows(row, 2 * m, row + m, 2 * m, eps_row_.normal_().data_ptr<float>(), center.data_ptr<float>(),
+                  scale.data_ptr<float>(), 1, m, options_.log_std_min, options_.log_std_max, act_row_.data_ptr<float>(),
+                  nullptr, nullptr);
     }
     const float* a = act_row_.data_ptr<float>();
     for (int64_t j = 0; j < m; ++j) action[j] = static_cast<double>(a[j]);

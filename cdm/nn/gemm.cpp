@@ -75,6 +75,12 @@ MatrixView view_of(const Tensor& t, Tensor& keep) {
   return v;
 }
 
+void onednn_sgemm(char ta, char tb, int64_t m, int64_t n, int64_t k, float alpha, const float* a, int64_t lda,
+                  const float* b, int64_t ldb, float beta, float* c, int64_t ldc) {
+  const dnnl_status_t status = dnnl_sgemm(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+  if (status != dnnl_success) throw Error("gemm: oneDNN's sgemm failed (status " + std::to_string(status) + ")");
+}
+
 // c [K, M, N] or [M, N] (contiguous) ← a · b + beta · c, matrix by matrix on oneDNN's sgemm.
 void sgemm_into(const Tensor& a, const Tensor& b, Tensor& c, float beta) {
   const int64_t d = c.dim();
@@ -90,9 +96,8 @@ void sgemm_into(const Tensor& a, const Tensor& b, Tensor& c, float beta) {
   float* out = c.data_ptr<float>();
   if (t_recorder != nullptr) t_recorder->push_back({va.trans, vb.trans, batch, m, n, k, beta != 0.0f});
   for (int64_t i = 0; i < batch; ++i) {
-    const dnnl_status_t status = dnnl_sgemm(va.trans, vb.trans, m, n, k, 1.0f, va.data + i * va.batch_stride, va.ld,
-                                            vb.data + i * vb.batch_stride, vb.ld, beta, out + i * m * n, n);
-    if (status != dnnl_success) throw Error("gemm: oneDNN's sgemm failed (status " + std::to_string(status) + ")");
+    onednn_sgemm(va.trans, vb.trans, m, n, k, 1.0f, va.data + i * va.batch_stride, va.ld, vb.data + i * vb.batch_stride,
+                 vb.ld, beta, out + i * m * n, n);
   }
 }
 #else
@@ -290,8 +295,7 @@ void sgemm(char trans_a, char trans_b, int64_t m, int64_t n, int64_t k, float al
 #ifdef CDM_WITH_ONEDNN
   if (g_backend.load(std::memory_order_relaxed) == GemmBackend::onednn) {
     if (t_recorder != nullptr) t_recorder->push_back({trans_a, trans_b, 1, m, n, k, beta != 0.0f});
-    const dnnl_status_t status = dnnl_sgemm(trans_a, trans_b, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
-    if (status != dnnl_success) throw Error("gemm: oneDNN's sgemm failed (status " + std::to_string(status) + ")");
+    onednn_sgemm(trans_a, trans_b, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
     return;
   }
 #endif

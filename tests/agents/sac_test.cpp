@@ -14,6 +14,7 @@
 #include "cdm/core/error.h"
 #include "cdm/core/random.h"
 #include "cdm/data/replay_buffer.h"
+#include "cdm/nn/gemm.h"
 
 namespace cdm::agents {
 namespace {
@@ -543,7 +544,9 @@ TEST(SacLearner, DirectGradientsEqualAutogradsOverSeveralUpdates) {
     EXPECT_NEAR(a.policy_loss.item<double>(), b.policy_loss.item<double>(), 1e-4);
     EXPECT_NEAR(a.entropy.item<double>(), b.entropy.item<double>(), 1e-4);
     EXPECT_NEAR(a.extra_loss.item<double>(), b.extra_loss.item<double>(), 1e-5);
-    if (!extra) EXPECT_EQ(a.extra_loss.item<double>(), 0.0);
+    if (!extra) {
+      EXPECT_EQ(a.extra_loss.item<double>(), 0.0);
+    }
     const auto pa = with->policy()->parameters(), pb = without->policy()->parameters();
     const auto ca = with->critic()->parameters(), cb = without->critic()->parameters();
     for (size_t i = 0; i < pa.size(); ++i) {
@@ -559,6 +562,21 @@ TEST(SacLearner, DirectGradientsEqualAutogradsOverSeveralUpdates) {
   // The clamped dimension's raw log-std received no gradient on either path.
   const auto& grad = with->policy()->net()->children().back()->as<torch::nn::Linear>()->bias.grad();
   EXPECT_EQ(grad[3 + 2].item<double>(), 0.0);
+}
+
+// A direct update with two hidden layers is 45 products, all through nn::sgemm (the README's count):
+// 25 in the critic step (policy, target critics and critics forward; the critics' weight and hidden
+// gradients), 20 in the actor step (forward; the critics' input gradients; the policy's gradients).
+TEST(SacLearner, ADirectUpdateIsFortyFiveProducts) {
+  if (!nn::onednn_available()) GTEST_SKIP() << "the recorder sees oneDNN's products only";
+  seed_torch(13);
+  SacLearner learner(3, 1, {}, {}, small_config(), kCpu);
+  const auto batch = random_batch(16, 3, 1, 2);
+  learner.update(batch);
+  nn::GemmRecorder recorder;
+  learner.update(batch);
+  EXPECT_EQ(recorder.calls().size(), 45u);
+  for (const auto& call : recorder.calls()) EXPECT_EQ(call.batch, 1);
 }
 
 // Networks in float64 take the autograd path.
