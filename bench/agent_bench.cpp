@@ -15,11 +15,13 @@
 
 #include "baselines/mbpo/mbpo.h"
 #include "bench/bench_device.h"
+#include "bench/gemm_floor.h"
 #include "cdm/core/config.h"
 #include "baselines/pets/pets.h"
 #include "cdm/agents/cdm_agent.h"
 #include "experiments/algorithms.h"
 #include "experiments/presets.h"
+#include "cdm/nn/gemm.h"
 
 namespace {
 
@@ -62,6 +64,40 @@ BENCHMARK_CAPTURE(BM_CdmIteration, pendulum, std::string("pendulum"))->Unit(benc
 BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_CdmIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond);
+
+// The iterations' GEMM floors: the matrix products of one iteration after the first (recorded with
+// nn::GemmRecorder; oneDNN's, so none on a GPU) replayed alone. Their ratio is the floor of the
+// iteration ratio above, the ratio the two iterations would have if everything but their products
+// took no time.
+void iteration_floor(benchmark::State& state, const std::string& env, bool contraction) {
+  at::set_num_threads(1);
+  const auto config = iteration_config(env, contraction);
+  const auto agent = experiments::make_algorithm("cdm", config, bench::device());
+  agent->iterate();
+  std::vector<nn::GemmCall> calls;
+  {
+    nn::GemmRecorder recorder;
+    agent->iterate();
+    calls = recorder.calls();
+  }
+  bench::replay_products(state, calls);
+}
+void BM_GemmRate_CdmIteration(benchmark::State& state, const std::string& env) { iteration_floor(state, env, true); }
+void BM_GemmRate_CdmNoMetricIteration(benchmark::State& state, const std::string& env) {
+  iteration_floor(state, env, false);
+}
+BENCHMARK_CAPTURE(BM_GemmRate_CdmIteration, pendulum, std::string("pendulum"))
+    ->Name("BM_GemmRate/cdm_iteration/pendulum")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GemmRate_CdmNoMetricIteration, pendulum, std::string("pendulum"))
+    ->Name("BM_GemmRate/cdm_no_metric_iteration/pendulum")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GemmRate_CdmIteration, half_cheetah, std::string("half_cheetah"))
+    ->Name("BM_GemmRate/cdm_iteration/half_cheetah")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GemmRate_CdmNoMetricIteration, half_cheetah, std::string("half_cheetah"))
+    ->Name("BM_GemmRate/cdm_no_metric_iteration/half_cheetah")
+    ->Unit(benchmark::kMillisecond);
 
 
 // MBPO at its published preset: one iteration after the 5,000-step random warm-up = one model

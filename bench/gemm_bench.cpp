@@ -1,8 +1,9 @@
 // The GEMM floor of the updates, and the GEMM libraries on their shapes (one thread).
 //
 // BM_GemmRate/<update>/<n>/<m>: the matrix products that one update makes (recorded with
-// nn::GemmRecorder from a real ensemble or SAC update, B = 256, paper sizes) run again with the
-// same shapes, layouts and oneDNN kernels and nothing else: the update's floor. Counters: flops
+// nn::GemmRecorder from a real ensemble, SAC or metric update or stability term with its backward
+// pass, paper sizes) run again with the same shapes, layouts and oneDNN kernels and nothing else
+// (bench::replay_products): the update's floor. Counters: flops
 // (per update) and GFLOP/s. `cdm bench-report` states each update as a multiple of its floor.
 // BM_GemmLibrary/<library>_<update>/<n>/<m>: the same products with OpenBLAS (through LibTorch's
 // mm, the kernels the environment selects), oneDNN's sgemm and Eigen's product.
@@ -16,11 +17,16 @@
 
 #include <torch/torch.h>
 
+#include "bench/contraction_setup.h"
+#include "bench/gemm_floor.h"
 #include "cdm/agents/sac.h"
+#include "cdm/contraction/metric_learner.h"
+#include "cdm/contraction/stability.h"
 #include "cdm/core/random.h"
 #include "cdm/models/dynamics_ensemble.h"
 #include "cdm/models/ensemble_trainer.h"
 #include "cdm/nn/gemm.h"
+#include "cdm/nn/mlp.h"
 
 namespace {
 
@@ -55,29 +61,51 @@ std::vector<nn::GemmCall> sac_update_calls(int64_t n, int64_t m) {
   return recorder.calls();
 }
 
-std::vector<nn::GemmCall> calls_for(const std::string& update, int64_t n, int64_t m) {
-  return update == "ensemble" ? ensemble_update_calls(n, m) : sac_update_calls(n, m);
+std::vector<nn::GemmCall> metric_update_calls(int64_t n) {
+  bench::ContractionSetup s(n, bench::action_dim_for(n));
+  contraction::MetricLearner learner(s.metric, models::OptimizerConfig{}, contraction::ContractionLossConfig{},
+                                     contraction::DisplacementConfig{});
+  learner.update(s.f, s.pi, s.x, s.u, s.tangents);
+  nn::GemmRecorder recorder;
+  learner.update(s.f, s.pi, s.x, s.u, s.tangents);
+  return recorder.calls();
 }
 
-void set_counters(benchmark::State& state, double flops) {
-  state.counters["flops"] = flops;
-  state.counters["GFLOP_per_s"] =
-      benchmark::Counter(flops * static_cast<double>(state.iterations()) * 1e-9, benchmark::Counter::kIsRate);
+// The stability term on its batch with its backward pass into the policy, as BM_StabilityTerm runs it.
+std::vector<nn::GemmCall> stability_term_calls(int64_t n) {
+  bench::ContractionSetup s(n, bench::action_dim_for(n));
+  const auto x = s.x.slice(0, 0, bench::kStabilityBatch), u = s.u.slice(0, 0, bench::kStabilityBatch);
+  auto run = [&] {
+    nn::FrozenParameters frozen(*s.model);
+    contraction::policy_stability_term(s.metric, s.f, s.pi, x, u, contraction::DisplacementConfig{},
+                                       contraction::ContractionLossConfig{}, 10.0, s.tangents)
+        .backward();
+  };
+  run();
+  nn::GemmRecorder recorder;
+  run();
+  return recorder.calls();
+}
+
+std::vector<nn::GemmCall> calls_for(const std::string& update, int64_t n, int64_t m) {
+  if (update == "ensemble") return ensemble_update_calls(n, m);
+  if (update == "sac") return sac_update_calls(n, m);
+  if (update == "metric") return metric_update_calls(n);
+  return stability_term_calls(n);
 }
 
 void BM_GemmRate(benchmark::State& state, const std::string& update) {
   at::set_num_threads(1);
-  const auto calls = calls_for(update, state.range(0), state.range(1));
-  nn::GemmReplay replay(calls);
-  replay.run();
-  for (auto _ : state) {
-    replay.run();
-    benchmark::ClobberMemory();
-  }
-  set_counters(state, nn::total_flops(calls));
+  bench::replay_products(state, calls_for(update, state.range(0), state.range(1)));
 }
 BENCHMARK_CAPTURE(BM_GemmRate, ensemble, std::string("ensemble"))->Args({17, 6})->Args({3, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GemmRate, sac, std::string("sac"))->Args({17, 6})->Args({3, 1})->Unit(benchmark::kMillisecond);
+// BM_MetricUpdate/<n> and BM_StabilityTerm/jvp/<n>'s products (m follows from n).
+BENCHMARK_CAPTURE(BM_GemmRate, metric, std::string("metric"))->Args({17, 6})->Args({3, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GemmRate, stability, std::string("stability"))
+    ->Args({17, 6})
+    ->Args({3, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // Operands of one recorded call, contiguous in its layout.
 struct Operands {
@@ -155,7 +183,7 @@ void BM_GemmLibrary(benchmark::State& state, const std::string& library, const s
     run();
     benchmark::ClobberMemory();
   }
-  set_counters(state, nn::total_flops(calls));
+  bench::set_flop_counters(state, nn::total_flops(calls));
 }
 BENCHMARK_CAPTURE(BM_GemmLibrary, openblas_ensemble, std::string("openblas"), std::string("ensemble"))
     ->Args({17, 6})->Unit(benchmark::kMillisecond);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "bench/bench_device.h"
+#include "bench/contraction_setup.h"
 #include "cdm/contraction/displacement.h"
 #include "cdm/contraction/energy.h"
 #include "cdm/contraction/metric_learner.h"
@@ -21,7 +22,9 @@
 namespace {
 
 using namespace cdm;
-constexpr int64_t kBatch = 256;
+using bench::ContractionSetup;
+using bench::action_dim_for;
+constexpr int64_t kBatch = bench::kContractionBatch;
 
 // Paper sizes: K = 5, 3 × 256, batch norm, dropout 0.1.
 void BM_EnsembleUpdate(benchmark::State& state) {
@@ -46,45 +49,6 @@ void BM_EnsembleUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_EnsembleUpdate)->Args({17, 6})->Args({3, 1})->Unit(benchmark::kMillisecond);
 
-struct ContractionSetup {
-  models::DynamicsEnsemble model{nullptr};
-  models::GaussianPolicy policy{nullptr};
-  models::ContractionMetric metric{nullptr};
-  contraction::Dynamics f;
-  contraction::Controller pi;
-  contraction::Tangents tangents;  // the forward-mode passes, as the agent uses them
-  torch::Tensor x, u;
-
-  ContractionSetup(int64_t n, int64_t m) {
-    seed_torch(1);
-    model = models::DynamicsEnsemble(n, m, models::DynamicsEnsembleConfig{});
-    model->eval();
-    models::GaussianPolicyOptions po;
-    po.obs_dim = n;
-    po.act_dim = m;
-    policy = models::GaussianPolicy(po);
-    metric = models::ContractionMetric(n, models::ContractionMetricConfig{});
-    model->to(bench::device());
-    policy->to(bench::device());
-    metric->to(bench::device());
-    f = [this](const torch::Tensor& a, const torch::Tensor& b) { return model->predict_members(a, b); };
-    pi = [this](const torch::Tensor& a) { return policy->mean_action(a); };
-    tangents.f = [this](const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& da,
-                        const torch::Tensor& db) { return model->predict_members_tangent(a, b, da, db); };
-    tangents.controller = [this](const torch::Tensor& a, const torch::Tensor& da) {
-      return policy->mean_action_tangent(a, da);
-    };
-    // The default reduction (weighted) is the energy of the combined model, as the CDM agent builds it.
-    const auto weights = [this] { return model->weights(); };
-    f = contraction::combined_dynamics(f, weights);
-    tangents.f = contraction::combined_tangent(tangents.f, weights);
-    const auto on = torch::TensorOptions().device(bench::device());
-    x = torch::randn({kBatch, n}, on);
-    u = torch::rand({kBatch, m}, on) * 2 - 1;
-  }
-};
-
-int64_t action_dim_for(int64_t n) { return n == 3 ? 1 : n == 4 ? 1 : 6; }
 
 void BM_MetricUpdate(benchmark::State& state) {
   at::set_num_threads(1);

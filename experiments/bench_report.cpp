@@ -58,6 +58,7 @@ std::map<std::string, BenchTiming> bench_timings(const nlohmann::json& results) 
     BenchTiming t;
     t.ms = to_ms(b["real_time"].get<double>(), b["time_unit"].get<std::string>());
     t.items_per_second = b.value("items_per_second", 0.0);
+    t.flops = b.value("flops", 0.0);
     // Run options that Google Benchmark appends to a name (`Iterations(1)`, `UseManualTime()`)
     // are not part of what is measured.
     static const std::regex options(R"(/(iterations:\d+|manual_time|real_time|process_time))");
@@ -75,11 +76,23 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
   for (const char* env : {"pendulum", "half_cheetah"}) {
     const std::string cdm = fmt::format("BM_CdmIteration/{}", env);
     const std::string bare = fmt::format("BM_CdmNoMetricIteration/{}", env);
+    // The ratio's arithmetic floor: the GEMM FLOPs of one iteration with and without the contraction
+    // machinery (both recorded by BM_GemmRate/cdm_*iteration), the ratio at equal GEMM efficiency.
+    const std::string floor_cdm = fmt::format("BM_GemmRate/cdm_iteration/{}", env);
+    const std::string floor_bare = fmt::format("BM_GemmRate/cdm_no_metric_iteration/{}", env);
+    std::string target = "within 5 % of its arithmetic floor (BM_GemmRate/cdm_*iteration not run)";
+    if (has(floor_cdm) && has(floor_bare) && t.at(floor_bare).flops > 0 && t.at(floor_bare).ms > 0) {
+      const double floor = t.at(floor_cdm).flops / t.at(floor_bare).flops;
+      target = fmt::format("≤ {:.3f}: 1.05 × the arithmetic floor {:.3f} ({:.1f} / {:.1f} GFLOP of GEMM; the products "
+                           "alone take {:.3f}x)",
+                           1.05 * floor, floor, t.at(floor_cdm).flops * 1e-9, t.at(floor_bare).flops * 1e-9,
+                           t.at(floor_cdm).ms / t.at(floor_bare).ms);
+    }
     if (has(cdm) && has(bare)) {
       rows.push_back({fmt::format("CDM / CDM without metric and contraction term, iteration time, {}", env),
                       fmt::format("{:.3f} ({:.0f} ms / {:.0f} ms)", t.at(cdm).ms / t.at(bare).ms, t.at(cdm).ms,
                                   t.at(bare).ms),
-                      "arithmetic floor ≈ 1.40 (pendulum)"});
+                      target});
     }
   }
   // Each algorithm as published, per 1,000 env steps (the paper's Table 3 on an RTX 3090 gives
@@ -104,12 +117,15 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
   // Each update against its GEMM floor: the same products alone (BM_GemmRate replays them).
   for (const auto& [update, bench, target] :
        {std::tuple<const char*, const char*, const char*>{"ensemble", "BM_EnsembleUpdate/{}/{}", "≤ 1.5"},
-        {"sac", "BM_SacUpdate/n:{}/m:{}", "≤ 2"}}) {
+        {"sac", "BM_SacUpdate/n:{}/m:{}", "≤ 2"},
+        {"metric", "BM_MetricUpdate/{}", ""},
+        {"stability", "BM_StabilityTerm/jvp/{}", ""}}) {
     for (const auto& [n, m] : {std::pair<int, int>{17, 6}, {3, 1}}) {
       const std::string name = fmt::format(fmt::runtime(bench), n, m);
       const std::string floor = fmt::format("BM_GemmRate/{}/{}/{}", update, n, m);
       if (!has(name) || !has(floor)) continue;
-      rows.push_back({fmt::format("{} update / its GEMM floor, n={} m={}", update, n, m),
+      rows.push_back({fmt::format("{} / its GEMM floor, n={} m={}",
+                                  std::string(update) == "stability" ? "stability term" : update + std::string(" update"), n, m),
                       fmt::format("{:.2f} ({:.2f} ms / {:.2f} ms)", t.at(name).ms / t.at(floor).ms, t.at(name).ms,
                                   t.at(floor).ms),
                       n == 17 ? target : ""});

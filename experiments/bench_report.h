@@ -28,6 +28,7 @@ std::vector<PeerTiming> parse_peer_output(std::istream& in);
 struct BenchTiming {
   double ms = 0.0;
   double items_per_second = 0.0;
+  double flops = 0.0;  // the counter `flops` (floating-point operations per iteration) where there is one
 };
 std::map<std::string, BenchTiming> bench_timings(const nlohmann::json& results);
 

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "cdm/core/error.h"
+#include "cdm/nn/extreme_eigenvalues.h"
 
 namespace cdm::contraction {
 
@@ -55,9 +56,8 @@ torch::Tensor symmetry_penalty(const torch::Tensor& M) {
 }
 
 torch::Tensor condition_penalty(const torch::Tensor& M) {
-  const auto n = M.size(-1);
-  const auto eig = torch::linalg_eigvalsh(M);
-  return (eig.select(-1, n - 1) / eig.select(-1, 0)).square().mean();
+  const auto eig = nn::extreme_eigenvalues(M);
+  return (eig.select(-1, 1) / eig.select(-1, 0)).square().mean();
 }
 
 MetricLoss metric_loss(const Energies& e, const ContractionLossConfig& c, double beta) {

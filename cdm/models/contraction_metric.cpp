@@ -4,6 +4,7 @@
 
 #include "cdm/core/error.h"
 #include "cdm/data/normalizer.h"
+#include "cdm/nn/extreme_eigenvalues.h"
 #include "cdm/nn/mlp.h"
 
 namespace cdm::models {
@@ -108,10 +109,10 @@ torch::Tensor ContractionMetricImpl::forward(const torch::Tensor& x) {
 
 MetricSpectrum ContractionMetricImpl::spectrum(const torch::Tensor& x) {
   torch::NoGradGuard no_grad;
-  const auto eig = torch::linalg_eigvalsh(forward(x).to(torch::kDouble));
+  const auto eig = nn::extreme_eigenvalues(forward(x).to(torch::kDouble));
   MetricSpectrum s;
   s.lambda_min = eig.select(-1, 0).to(x.scalar_type());
-  s.lambda_max = eig.select(-1, n_ - 1).to(x.scalar_type());
+  s.lambda_max = eig.select(-1, 1).to(x.scalar_type());
   s.condition = s.lambda_max / s.lambda_min;
   return s;
 }

@@ -5,6 +5,7 @@
 #include "cdm/core/error.h"
 #include "cdm/data/normalizer.h"
 #include "cdm/nn/batch_norm_relu_dropout.h"
+#include "cdm/nn/fused_tangent.h"
 #include "cdm/nn/gemm.h"
 
 namespace cdm::models {
@@ -126,6 +127,14 @@ std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::predict_members_ta
   const int64_t K = config_.members;
   auto h = normalize_input(obs, act);
   auto dh = torch::cat({d_obs, d_act}, -1) / data::input_scale(in_std);
+  const auto tangent_next = [&](const torch::Tensor& delta, const torch::Tensor& d_delta) {
+    const auto next = (obs.dim() == 2 ? obs.unsqueeze(0) : obs) + delta;
+    return std::pair{next, d_delta + (d_obs.dim() == 2 ? d_obs.unsqueeze(0) : d_obs)};
+  };
+  if (const auto layers = tangent_layers(); nn::ensemble_tangent_supported(layers, h, dh)) {
+    const auto [y, dy] = nn::ensemble_tangent(layers, h, dh);
+    return tangent_next(torch::addcmul(out_mean, y, out_std), dy * out_std);
+  }
   if (h.dim() == 2) h = h.unsqueeze(0).expand({K, -1, -1});
   for (size_t i = 0; i < hidden_.size(); ++i) {
     const auto& w = hidden_[i]->weight;
@@ -139,10 +148,30 @@ std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::predict_members_ta
     h = torch::relu(h);
     dh = at::threshold_backward(dh, h, 0);
   }
-  const auto delta = torch::addcmul(out_mean, out_->forward(h), out_std);
-  const auto d_delta = nn::bmm(dh, out_->weight) * out_std;
-  const auto next = (obs.dim() == 2 ? obs.unsqueeze(0) : obs) + delta;
-  return {next, d_delta + (d_obs.dim() == 2 ? d_obs.unsqueeze(0) : d_obs)};
+  return tangent_next(torch::addcmul(out_mean, out_->forward(h), out_std), nn::bmm(dh, out_->weight) * out_std);
+}
+
+nn::EnsembleTangentLayers DynamicsEnsembleImpl::tangent_layers() const {
+  nn::EnsembleTangentLayers layers;
+  // The parameters as they are: a parameter that needs a gradient keeps the pass on the tensor ops.
+  for (size_t i = 0; i < hidden_.size(); ++i) {
+    layers.weight.push_back(hidden_[i]->weight);
+    layers.bias.push_back(hidden_[i]->bias);
+    if (config_.batch_norm) {
+      const bool recorded = torch::GradMode::is_enabled() && (bn_gamma_[i].requires_grad() || bn_beta_[i].requires_grad());
+      if (recorded) return {};
+      torch::NoGradGuard no_grad;
+      const auto [scale, shift] = eval_batch_norm(i);
+      layers.scale.push_back(scale);
+      layers.shift.push_back(shift);
+    } else {
+      layers.scale.push_back(torch::ones_like(hidden_[i]->bias));
+      layers.shift.push_back(torch::zeros_like(hidden_[i]->bias));
+    }
+  }
+  layers.weight.push_back(out_->weight);
+  layers.bias.push_back(out_->bias);
+  return layers;
 }
 
 torch::Tensor DynamicsEnsembleImpl::weights() const {

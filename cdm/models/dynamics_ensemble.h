@@ -14,6 +14,7 @@
 
 #include "cdm/core/config.h"
 #include "cdm/nn/ensemble_linear.h"
+#include "cdm/nn/fused_tangent.h"
 
 namespace cdm::models {
 
@@ -41,7 +42,10 @@ class DynamicsEnsembleImpl : public torch::nn::Module {
   torch::Tensor predict_members(const torch::Tensor& obs, const torch::Tensor& act);
   // Forward mode (evaluation mode only): the per-member next states [K, B, n] and their directional
   // derivatives ∂f/∂x·d_obs + ∂f/∂u·d_act [K, B, n], in one pass of two streams. Shapes as for
-  // predict_members; the tangents have the shapes of obs and act. Differentiable by autograd.
+  // predict_members; the tangents have the shapes of obs and act. Differentiable by autograd: on
+  // float32 CPU tensors with no model parameter recording a gradient (frozen, or under NoGradGuard)
+  // the fused nn::ensemble_tangent (first order in the inputs), otherwise tensor operations (any
+  // order, the parameters too).
   std::pair<torch::Tensor, torch::Tensor> predict_members_tangent(const torch::Tensor& obs, const torch::Tensor& act,
                                                                   const torch::Tensor& d_obs,
                                                                   const torch::Tensor& d_act);
@@ -86,6 +90,9 @@ class DynamicsEnsembleImpl : public torch::nn::Module {
   torch::Tensor batch_norm(size_t layer, const torch::Tensor& h);
   // Evaluation-mode batch norm of a layer as the affine map h·scale + shift: {scale, shift}.
   std::pair<torch::Tensor, torch::Tensor> eval_batch_norm(size_t layer) const;
+  // The layers in evaluation mode for nn::ensemble_tangent (empty where a batch-norm parameter needs a
+  // gradient: its affine map would be a constant there).
+  nn::EnsembleTangentLayers tangent_layers() const;
 
   int64_t obs_dim_, act_dim_;
   DynamicsEnsembleConfig config_;

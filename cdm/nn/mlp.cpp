@@ -1,6 +1,7 @@
 #include "cdm/nn/mlp.h"
 
 #include "cdm/core/error.h"
+#include "cdm/nn/fused_tangent.h"
 #include "cdm/nn/gemm.h"
 #include "cdm/nn/init.h"
 
@@ -49,6 +50,20 @@ torch::Tensor mlp_forward(const torch::nn::Sequential& mlp, const torch::Tensor&
 
 std::pair<torch::Tensor, torch::Tensor> mlp_forward_tangent(const torch::nn::Sequential& mlp, const torch::Tensor& x,
                                                             const torch::Tensor& dx) {
+  // Linear layers with biases, each followed by at most one ReLU: the fused pass where it applies.
+  std::vector<TangentMlpLayer> layers;
+  bool linear_relu = true;
+  for (const auto& child : mlp->children()) {
+    if (const auto* lin = child->as<torch::nn::Linear>(); lin != nullptr && lin->bias.defined()) {
+      layers.push_back({lin->weight, lin->bias, false});
+    } else if (child->as<torch::nn::ReLU>() != nullptr && !layers.empty() && !layers.back().relu) {
+      layers.back().relu = true;
+    } else {
+      linear_relu = false;
+      break;
+    }
+  }
+  if (linear_relu && mlp_tangent_supported(layers, x, dx)) return mlp_tangent(layers, x, dx);
   auto h = x, dh = dx;
   for (const auto& child : mlp->children()) {
     if (const auto* lin = child->as<torch::nn::Linear>()) {

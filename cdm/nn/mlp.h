@@ -29,7 +29,9 @@ torch::nn::Sequential make_mlp(const MlpShape& shape);
 torch::Tensor mlp_forward(const torch::nn::Sequential& mlp, const torch::Tensor& x);
 
 // Forward-mode pass: the MLP's output at x [B, in] and its directional derivative along dx [B, in]
-// (J(x)·dx per row), in two streams through the same layers. Differentiable by autograd.
+// (J(x)·dx per row), in two streams through the same layers. Differentiable by autograd: float32 CPU
+// networks of Linear layers with biases and ReLUs run the fused nn::mlp_tangent (first order),
+// others tensor operations (any order).
 std::pair<torch::Tensor, torch::Tensor> mlp_forward_tangent(const torch::nn::Sequential& mlp, const torch::Tensor& x,
                                                             const torch::Tensor& dx);
 

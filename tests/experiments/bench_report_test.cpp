@@ -22,6 +22,14 @@ nlohmann::json sample_results() {
     "benchmarks": [
       {"name": "BM_CdmIteration/pendulum", "run_type": "iteration", "real_time": 3.3, "time_unit": "s"},
       {"name": "BM_CdmNoMetricIteration/pendulum", "run_type": "iteration", "real_time": 3000, "time_unit": "ms"},
+      {"name": "BM_GemmRate/cdm_iteration/pendulum", "run_type": "iteration", "real_time": 1500, "time_unit": "ms",
+       "flops": 3.0e11},
+      {"name": "BM_GemmRate/cdm_no_metric_iteration/pendulum", "run_type": "iteration", "real_time": 1000,
+       "time_unit": "ms", "flops": 2.0e11},
+      {"name": "BM_CdmIteration/half_cheetah", "run_type": "iteration", "real_time": 2, "time_unit": "s"},
+      {"name": "BM_CdmNoMetricIteration/half_cheetah", "run_type": "iteration", "real_time": 1, "time_unit": "s"},
+      {"name": "BM_StabilityTerm/jvp/3", "run_type": "iteration", "real_time": 3, "time_unit": "ms"},
+      {"name": "BM_GemmRate/stability/3/1", "run_type": "iteration", "real_time": 2, "time_unit": "ms"},
       {"name": "BM_EnvStep/reacher", "run_type": "iteration", "real_time": 20, "time_unit": "us",
        "items_per_second": 49000},
       {"name": "BM_RawMjStep/reacher", "run_type": "iteration", "real_time": 20, "time_unit": "us",
@@ -73,7 +81,12 @@ TEST(BenchReport, MarkdownHoldsTheRatiosThatTheResultsSupport) {
   const std::vector<experiments::PeerTiming> peer{{"ensemble_update", 17, 6, 48.0}, {"sac_update", 17, 6, 9.3}};
   const auto md = experiments::bench_report_markdown(sample_results(), peer);
   EXPECT_THAT(md, HasSubstr("| CDM / CDM without metric and contraction term, iteration time, pendulum | 1.100 "
-                            "(3300 ms / 3000 ms) | arithmetic floor ≈ 1.40 (pendulum) |"));
+                            "(3300 ms / 3000 ms) | ≤ 1.575: 1.05 × the arithmetic floor 1.500 (300.0 / 200.0 GFLOP "
+                            "of GEMM; the products alone take 1.500x) |"));
+  // Without the floors' benchmarks the target says what is missing.
+  EXPECT_THAT(md, HasSubstr("iteration time, half_cheetah | 2.000 (2000 ms / 1000 ms) | within 5 % of its "
+                            "arithmetic floor (BM_GemmRate/cdm_*iteration not run) |"));
+  EXPECT_THAT(md, HasSubstr("| stability term / its GEMM floor, n=3 m=1 | 1.50 (3.00 ms / 2.00 ms) |  |"));
   EXPECT_THAT(md, HasSubstr("| env / raw mj_step steps per second, reacher | 0.980 | ≥ 0.95 |"));
   EXPECT_THAT(md, HasSubstr("| PyTorch-Python peer / CDM, ensemble_update n=17 m=6 | 3.00 (48.00 ms / 16.00 ms) | ≥ 2.5 |"));
   EXPECT_THAT(md, HasSubstr("| ensemble update / its GEMM floor, n=17 m=6 | 1.60 (16.00 ms / 10.00 ms) | ≤ 1.5 |"));
@@ -84,9 +97,8 @@ TEST(BenchReport, MarkdownHoldsTheRatiosThatTheResultsSupport) {
   EXPECT_THAT(md, HasSubstr("| MBPO / SAC, training time per 1,000 env steps at their presets, pendulum | 1000 "
                             "(250 s / 0.25 s) | paper, RTX 3090: 1.62 |"));
   EXPECT_THAT(md, Not(HasSubstr("at their presets, half_cheetah")));
-  // No SAC benchmark in the results: no SAC row; no half_cheetah iteration either.
+  // No SAC benchmark in the results: no SAC row.
   EXPECT_THAT(md, Not(HasSubstr("sac_update")));
-  EXPECT_THAT(md, Not(HasSubstr("iteration time, half_cheetah")));
   EXPECT_THAT(md, HasSubstr("allocator: jemalloc; BLAS kernel: Haswell; layers' GEMM: onednn"));
 }
 

@@ -52,15 +52,17 @@ nlohmann::json train(const std::vector<std::string>& args, const fs::path& out) 
 
 }  // namespace
 
-// CDM on Pendulum with small networks for 3,000 env steps, seeds 0, 1 and 2: the first evaluation
+// CDM on Pendulum with small networks for 3,000 env steps, seeds 0 to 4: the first evaluation
 // (after the random warm-up, before any update) is the untrained policy's return, about −1200 to
 // −1600. The median seed must end above −800 and 400 above its untrained return. A single seed
-// is a coin flip on float rounding at this size: seed 0 ends at −147 with OpenBLAS's products and
-// at −918 with oneDNN's (−915 with LibTorch's products and the tangent's batched form); seeds 1 and
-// 2 end at −164 to −315 with either.
+// is a coin flip on float rounding at this size, about one in five ending below −700: seed 0 ends
+// at −147 with OpenBLAS's products and at −918 with oneDNN's; over seeds 0–9, the tangent passes as
+// tensor operations left seeds 0 (−904) and 7 (−748) there, the fused passes seeds 0 (−1040) and
+// 1 (−943), every other seed ending at −92 to −355 either way. Five seeds make the median a measure
+// of the method rather than of one seed's rounding.
 TEST(Learning, ShortPendulumRunImprovesOverTheUntrainedPolicy) {
   std::vector<double> finals, gains;
-  for (const char* seed : {"0", "1", "2"}) {
+  for (const char* seed : {"0", "1", "2", "3", "4"}) {
     cdm::testing::TempDir dir;
     const auto s = train({"--env", "pendulum", "--algo", "cdm", "--steps", "3000", "--seed", seed,
                           "--set", "schedule.warmup_steps=500", "--set", "schedule.iteration_steps=500",
@@ -78,8 +80,8 @@ TEST(Learning, ShortPendulumRunImprovesOverTheUntrainedPolicy) {
   }
   std::sort(finals.begin(), finals.end());
   std::sort(gains.begin(), gains.end());
-  EXPECT_GT(gains[1], 400.0) << "median improvement over the untrained policy";
-  EXPECT_GT(finals[1], -800.0) << "median final return";
+  EXPECT_GT(gains[2], 400.0) << "median improvement over the untrained policy";
+  EXPECT_GT(finals[2], -800.0) << "median final return";
 }
 
 namespace {

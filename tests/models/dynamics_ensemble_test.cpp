@@ -1,3 +1,5 @@
+#include <optional>
+
 #include <gtest/gtest.h>
 #include <torch/cuda.h>
 
@@ -6,6 +8,8 @@
 #include "cdm/models/contraction_metric.h"
 #include "cdm/models/dynamics_ensemble.h"
 #include "cdm/models/ensemble_trainer.h"
+#include "cdm/nn/gemm.h"
+#include "cdm/nn/mlp.h"
 #include "envs/pendulum.h"
 #include "tests/support/env_transitions.h"
 #include "tests/support/gradcheck.h"
@@ -132,6 +136,65 @@ TEST(DynamicsEnsemble, TangentPassIsTheJacobianVectorProduct) {
   EXPECT_THROW(model->predict_members_tangent(torch::randn({3, 4}, opts), torch::randn({3, 2}, opts),
                                               torch::randn({2, 4}, opts), torch::randn({3, 2}, opts)),
                cdm::Error);
+}
+
+// float32 on the CPU: with the parameters frozen the fused pass (its products have 2B rows: both streams
+// stacked), with parameters that record gradients the tensor operations; the two agree in values and
+// in the inputs' gradients, with and without batch norm, for shared and per-member inputs.
+TEST(DynamicsEnsemble, FusedTangentPassEqualsTheTensorOperations) {
+  seed_torch(7);
+  for (const bool bn : {true, false}) {
+    DynamicsEnsembleConfig c;
+    c.hidden = 32;
+    c.batch_norm = bn;
+    DynamicsEnsemble model(4, 2, c);
+    {
+      torch::NoGradGuard g;
+      model->in_std.uniform_(0.5, 2.0);
+      model->out_std.uniform_(0.5, 2.0);
+      for (auto& item : model->named_buffers()) {
+        if (item.key().find("running_var") != std::string::npos) item.value().uniform_(0.5, 2.0);
+        if (item.key().find("running_mean") != std::string::npos) item.value().normal_(0.0, 0.3);
+      }
+    }
+    model->eval();
+    for (const bool shared : {true, false}) {
+      const int64_t B = 6;
+      const std::vector<int64_t> lead = shared ? std::vector<int64_t>{B} : std::vector<int64_t>{c.members, B};
+      auto with = [&](int64_t w) {
+        auto s = lead;
+        s.push_back(w);
+        return s;
+      };
+      const std::vector<torch::Tensor> inputs{torch::randn(with(4)), torch::randn(with(2)), torch::randn(with(4)),
+                                              torch::randn(with(2))};
+      const auto gy = torch::randn({c.members, B, 4}), gdy = torch::randn({c.members, B, 4});
+      auto run = [&](bool frozen, bool& stacked) {
+        std::vector<torch::Tensor> in;
+        for (const auto& t : inputs) in.push_back(t.clone().requires_grad_(true));
+        nn::GemmRecorder recorder;
+        std::optional<nn::FrozenParameters> freeze;
+        if (frozen) freeze.emplace(*model);
+        auto [y, dy] = model->predict_members_tangent(in[0], in[1], in[2], in[3]);
+        ((y * gy).sum() + (dy * gdy).sum()).backward();
+        stacked = false;
+        for (const auto& call : recorder.calls()) stacked = stacked || call.m == 2 * B;
+        std::vector<torch::Tensor> out{y.detach(), dy.detach()};
+        for (const auto& t : in) out.push_back(t.grad());
+        return out;
+      };
+      bool fused_stacked = false, ops_stacked = false;
+      const auto fused = run(true, fused_stacked);
+      const auto ops = run(false, ops_stacked);
+      if (nn::gemm_backend() == nn::GemmBackend::onednn) {
+        EXPECT_TRUE(fused_stacked) << bn << shared;
+        EXPECT_FALSE(ops_stacked) << bn << shared;
+      }
+      for (size_t i = 0; i < fused.size(); ++i) {
+        EXPECT_TRUE(torch::allclose(fused[i], ops[i], 1e-4, 1e-5)) << "output " << i << " bn " << bn << " shared " << shared;
+      }
+    }
+  }
 }
 
 TEST(DynamicsEnsemble, FitsPendulumAndIsUncertainOffTheData) {
