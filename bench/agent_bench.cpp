@@ -60,10 +60,14 @@ void run_iterations(benchmark::State& state, const std::string& env, bool contra
 void BM_CdmIteration(benchmark::State& state, const std::string& env) { run_iterations(state, env, true); }
 void BM_CdmNoMetricIteration(benchmark::State& state, const std::string& env) { run_iterations(state, env, false); }
 
-BENCHMARK_CAPTURE(BM_CdmIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_CdmIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond);
+// At least 3 s each (3 to 6 iterations): one iteration's time varies by a few per cent on this machine,
+// as much as the ratio's distance from its floor.
+BENCHMARK_CAPTURE(BM_CdmIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond)->MinTime(3);
+BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond)->MinTime(3);
+BENCHMARK_CAPTURE(BM_CdmIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond)->MinTime(3);
+BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, half_cheetah, std::string("half_cheetah"))
+    ->Unit(benchmark::kSecond)
+    ->MinTime(3);
 
 // The iterations' GEMM floors: the matrix products of one iteration after the first (recorded with
 // nn::GemmRecorder; oneDNN's, so none on a GPU) replayed alone. Their ratio is the floor of the

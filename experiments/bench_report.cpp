@@ -59,9 +59,9 @@ std::map<std::string, BenchTiming> bench_timings(const nlohmann::json& results) 
     t.ms = to_ms(b["real_time"].get<double>(), b["time_unit"].get<std::string>());
     t.items_per_second = b.value("items_per_second", 0.0);
     t.flops = b.value("flops", 0.0);
-    // Run options that Google Benchmark appends to a name (`Iterations(1)`, `UseManualTime()`)
+    // Run options that Google Benchmark appends to a name (`Iterations(1)`, `MinTime(3)`, `UseManualTime()`)
     // are not part of what is measured.
-    static const std::regex options(R"(/(iterations:\d+|manual_time|real_time|process_time))");
+    static const std::regex options(R"(/(iterations:\d+|min_time:[0-9.]+|manual_time|real_time|process_time))");
     r[std::regex_replace(b["name"].get<std::string>(), options, "")] = t;
   }
   return r;

@@ -20,7 +20,7 @@ nlohmann::json sample_results() {
     "context": {"num_cpus": 2, "mhz_per_cpu": 2096, "load_avg": [1.0, 1.0, 1.0], "date": "today",
                 "allocator": "jemalloc", "blas_kernel": "Haswell", "gemm": "onednn"},
     "benchmarks": [
-      {"name": "BM_CdmIteration/pendulum", "run_type": "iteration", "real_time": 3.3, "time_unit": "s"},
+      {"name": "BM_CdmIteration/pendulum/min_time:3.000", "run_type": "iteration", "real_time": 3.3, "time_unit": "s"},
       {"name": "BM_CdmNoMetricIteration/pendulum", "run_type": "iteration", "real_time": 3000, "time_unit": "ms"},
       {"name": "BM_GemmRate/cdm_iteration/pendulum", "run_type": "iteration", "real_time": 1500, "time_unit": "ms",
        "flops": 3.0e11},
