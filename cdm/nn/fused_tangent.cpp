@@ -222,7 +222,7 @@ class MlpTangentNode : public torch::autograd::Function<MlpTangentNode> {
     ctx->saved_data["weights"] = weights;
     ctx->saved_data["inputs"] = p.inputs;
     ctx->saved_data["gates"] = p.gates;
-    (void)params;
+    (void)params;  // the layers' weights and biases again, as inputs: autograd's edges to them
     return {p.y, p.dy};
   }
 
