@@ -98,10 +98,16 @@ void BM_GemmRate(benchmark::State& state, const std::string& update) {
   at::set_num_threads(1);
   bench::replay_products(state, calls_for(update, state.range(0), state.range(1)));
 }
-BENCHMARK_CAPTURE(BM_GemmRate, ensemble, std::string("ensemble"))->Args({17, 6})->Args({3, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GemmRate, ensemble, std::string("ensemble"))
+    ->Args({17, 6})
+    ->Args({3, 1})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GemmRate, sac, std::string("sac"))->Args({17, 6})->Args({3, 1})->Unit(benchmark::kMillisecond);
 // BM_MetricUpdate/<n> and BM_StabilityTerm/jvp/<n>'s products (m follows from n).
-BENCHMARK_CAPTURE(BM_GemmRate, metric, std::string("metric"))->Args({17, 6})->Args({3, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GemmRate, metric, std::string("metric"))
+    ->Args({17, 6})
+    ->Args({3, 1})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GemmRate, stability, std::string("stability"))
     ->Args({17, 6})
     ->Args({3, 1})

@@ -83,10 +83,11 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
     std::string target = "within 5 % of its arithmetic floor (BM_GemmRate/cdm_*iteration not run)";
     if (has(floor_cdm) && has(floor_bare) && t.at(floor_bare).flops > 0 && t.at(floor_bare).ms > 0) {
       const double floor = t.at(floor_cdm).flops / t.at(floor_bare).flops;
-      target = fmt::format("≤ {:.3f}: 1.05 × the arithmetic floor {:.3f} ({:.1f} / {:.1f} GFLOP of GEMM; the products "
-                           "alone take {:.3f}x)",
-                           1.05 * floor, floor, t.at(floor_cdm).flops * 1e-9, t.at(floor_bare).flops * 1e-9,
-                           t.at(floor_cdm).ms / t.at(floor_bare).ms);
+      target = fmt::format(
+          "≤ {:.3f}: 1.05 × the arithmetic floor {:.3f} ({:.1f} / {:.1f} GFLOP of GEMM; the products "
+          "alone take {:.3f}x)",
+          1.05 * floor, floor, t.at(floor_cdm).flops * 1e-9, t.at(floor_bare).flops * 1e-9,
+          t.at(floor_cdm).ms / t.at(floor_bare).ms);
     }
     if (has(cdm) && has(bare)) {
       rows.push_back({fmt::format("CDM / CDM without metric and contraction term, iteration time, {}", env),
@@ -124,11 +125,11 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
       const std::string name = fmt::format(fmt::runtime(bench), n, m);
       const std::string floor = fmt::format("BM_GemmRate/{}/{}/{}", update, n, m);
       if (!has(name) || !has(floor)) continue;
-      rows.push_back({fmt::format("{} / its GEMM floor, n={} m={}",
-                                  std::string(update) == "stability" ? "stability term" : update + std::string(" update"), n, m),
-                      fmt::format("{:.2f} ({:.2f} ms / {:.2f} ms)", t.at(name).ms / t.at(floor).ms, t.at(name).ms,
-                                  t.at(floor).ms),
-                      n == 17 ? target : ""});
+      rows.push_back(
+          {fmt::format("{} / its GEMM floor, n={} m={}",
+                       std::string(update) == "stability" ? "stability term" : update + std::string(" update"), n, m),
+           fmt::format("{:.2f} ({:.2f} ms / {:.2f} ms)", t.at(name).ms / t.at(floor).ms, t.at(name).ms, t.at(floor).ms),
+           n == 17 ? target : ""});
     }
   }
   // The GEMM libraries on the updates' products: OpenBLAS (with the kernels the environment

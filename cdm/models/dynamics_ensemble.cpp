@@ -131,9 +131,11 @@ std::pair<torch::Tensor, torch::Tensor> DynamicsEnsembleImpl::predict_members_ta
     const auto next = (obs.dim() == 2 ? obs.unsqueeze(0) : obs) + delta;
     return std::pair{next, d_delta + (d_obs.dim() == 2 ? d_obs.unsqueeze(0) : d_obs)};
   };
-  if (const auto layers = tangent_layers(); nn::ensemble_tangent_supported(layers, h, dh)) {
-    const auto [y, dy] = nn::ensemble_tangent(layers, h, dh);
-    return tangent_next(torch::addcmul(out_mean, y, out_std), dy * out_std);
+  if (h.device().is_cpu() && h.scalar_type() == torch::kFloat) {
+    if (const auto layers = tangent_layers(); nn::ensemble_tangent_supported(layers, h, dh)) {
+      const auto [y, dy] = nn::ensemble_tangent(layers, h, dh);
+      return tangent_next(torch::addcmul(out_mean, y, out_std), dy * out_std);
+    }
   }
   if (h.dim() == 2) h = h.unsqueeze(0).expand({K, -1, -1});
   for (size_t i = 0; i < hidden_.size(); ++i) {
@@ -158,7 +160,8 @@ nn::EnsembleTangentLayers DynamicsEnsembleImpl::tangent_layers() const {
     layers.weight.push_back(hidden_[i]->weight);
     layers.bias.push_back(hidden_[i]->bias);
     if (config_.batch_norm) {
-      const bool recorded = torch::GradMode::is_enabled() && (bn_gamma_[i].requires_grad() || bn_beta_[i].requires_grad());
+      const bool recorded =
+          torch::GradMode::is_enabled() && (bn_gamma_[i].requires_grad() || bn_beta_[i].requires_grad());
       if (recorded) return {};
       torch::NoGradGuard no_grad;
       const auto [scale, shift] = eval_batch_norm(i);

@@ -57,7 +57,8 @@ CDM_ROW_LOOP void activate_row(float* __restrict primal, float* __restrict tange
   }
 }
 
-CDM_ROW_LOOP void gate_rows(float* __restrict primal, float* __restrict tangent, const float* __restrict gate, int64_t W) {
+CDM_ROW_LOOP void gate_rows(float* __restrict primal, float* __restrict tangent, const float* __restrict gate,
+                            int64_t W) {
   for (int64_t j = 0; j < W; ++j) {
     primal[j] *= gate[j];
     tangent[j] *= gate[j];
@@ -269,7 +270,8 @@ class MlpTangentNode : public torch::autograd::Function<MlpTangentNode> {
 
 }  // namespace
 
-bool mlp_tangent_supported(const std::vector<TangentMlpLayer>& layers, const torch::Tensor& x, const torch::Tensor& dx) {
+bool mlp_tangent_supported(const std::vector<TangentMlpLayer>& layers, const torch::Tensor& x,
+                           const torch::Tensor& dx) {
   if (layers.empty() || !is_float_cpu(x) || !is_float_cpu(dx) || x.dim() != 2 || x.sizes() != dx.sizes()) return false;
   int64_t width = x.size(1);
   for (const auto& l : layers) {

@@ -191,7 +191,8 @@ TEST(DynamicsEnsemble, FusedTangentPassEqualsTheTensorOperations) {
         EXPECT_FALSE(ops_stacked) << bn << shared;
       }
       for (size_t i = 0; i < fused.size(); ++i) {
-        EXPECT_TRUE(torch::allclose(fused[i], ops[i], 1e-4, 1e-5)) << "output " << i << " bn " << bn << " shared " << shared;
+        EXPECT_TRUE(torch::allclose(fused[i], ops[i], 1e-4, 1e-5))
+            << "output " << i << " bn " << bn << " shared " << shared;
       }
     }
   }
