@@ -1,5 +1,8 @@
 #include "cdm/nn/extreme_eigenvalues.h"
 
+#include <algorithm>
+#include <limits>
+
 #include <Eigen/Eigenvalues>
 
 #include "cdm/core/error.h"
@@ -24,7 +27,14 @@ void solve(const torch::Tensor& m, torch::Tensor& values, torch::Tensor* vectors
     // The solver reads the lower triangle, as linalg_eigvalsh does.
     const Matrix a = Eigen::Map<const Matrix>(mp + i * n * n, n, n);
     solver.compute(a, ep != nullptr ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly);
-    if (solver.info() != Eigen::Success) throw Error("extreme_eigenvalues: the eigen solver did not converge");
+    if (solver.info() != Eigen::Success) {
+      // A matrix with NaN or infinite entries: NaN results, so that the training's finiteness checks name
+      // the loss they reach.
+      const T nan = std::numeric_limits<T>::quiet_NaN();
+      vp[2 * i] = vp[2 * i + 1] = nan;
+      if (ep != nullptr) std::fill(ep + 2 * i * n, ep + (2 * i + 2) * n, nan);
+      continue;
+    }
     vp[2 * i] = solver.eigenvalues()(0);
     vp[2 * i + 1] = solver.eigenvalues()(n - 1);
     if (ep != nullptr) {

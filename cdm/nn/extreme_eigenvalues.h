@@ -10,7 +10,7 @@ namespace cdm::nn {
 // torch::linalg_eigvalsh). Differentiable to first order: ∂λ/∂M = v vᵀ for the unit eigenvector v of
 // λ (the gradient linalg_eigvalsh gives; at a repeated eigenvalue, for the eigenvector the solver
 // returned). On CPU float32 and float64 one Eigen solve per matrix in M's precision, keeping two
-// eigenvectors; elsewhere torch::linalg_eigvalsh.
+// eigenvectors (a matrix that is not finite gives NaN); elsewhere torch::linalg_eigvalsh.
 torch::Tensor extreme_eigenvalues(const torch::Tensor& M);
 
 }  // namespace cdm::nn

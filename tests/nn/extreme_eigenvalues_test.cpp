@@ -1,3 +1,5 @@
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "cdm/core/error.h"
@@ -45,5 +47,11 @@ TEST(ExtremeEigenvalues, ReadsTheLowerTriangleAndRejectsNonSquareInput) {
   const auto upper_garbage = M.tril() + torch::randn({4, 3, 3}, torch::kDouble).triu(1);
   EXPECT_TRUE(torch::allclose(nn::extreme_eigenvalues(upper_garbage), nn::extreme_eigenvalues(M), 0, 1e-12));
   EXPECT_THROW(nn::extreme_eigenvalues(torch::randn({3, 4})), cdm::Error);
+  // A matrix that is not finite gives NaN, the others their values.
+  auto bad = M.clone();
+  bad[1][0][0] = std::numeric_limits<double>::quiet_NaN();
+  const auto eig = nn::extreme_eigenvalues(bad);
+  EXPECT_TRUE(eig[1].isnan().all().item<bool>());
+  EXPECT_TRUE(torch::allclose(eig[0], nn::extreme_eigenvalues(M)[0]));
   EXPECT_THROW(nn::extreme_eigenvalues(torch::randn({3})), cdm::Error);
 }
