@@ -65,6 +65,16 @@ CDM_ROW_LOOP void gate_rows(float* __restrict primal, float* __restrict tangent,
   }
 }
 
+// The backward passes run on raw buffers: their results carry no graph. A backward pass that records
+// one (create_graph) would get second-order gradients that silently miss these nodes, so it is refused.
+void refuse_second_order(const char* what) {
+  if (torch::GradMode::is_enabled()) {
+    throw Error(fmt::format("{}: the fused pass is differentiable to first order only (a backward pass with "
+                            "create_graph reached it)",
+                            what));
+  }
+}
+
 struct Pass {
   torch::Tensor y, dy;               // [K, B, out]
   std::vector<torch::Tensor> gates;  // [K, B, width] per hidden layer: scale where the pre-activation > 0, else 0
@@ -151,6 +161,7 @@ class TangentNode : public torch::autograd::Function<TangentNode> {
   }
 
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    refuse_second_order("ensemble_tangent");
     const auto weights = ctx->saved_data["weights"].toTensorVector();
     const auto gates = ctx->saved_data["gates"].toTensorVector();
     const bool shared = ctx->saved_data["shared"].toBool();
@@ -228,6 +239,7 @@ class MlpTangentNode : public torch::autograd::Function<MlpTangentNode> {
   }
 
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    refuse_second_order("mlp_tangent");
     const auto weights = ctx->saved_data["weights"].toTensorVector();
     const auto inputs = ctx->saved_data["inputs"].toTensorVector();
     const auto gates = ctx->saved_data["gates"].toTensorVector();

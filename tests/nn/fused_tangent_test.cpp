@@ -83,6 +83,9 @@ TEST(EnsembleTangent, OneOutputsGradientAloneAndNanThroughTheRelu) {
   const auto L = random_layers(2, {3, 8, 2});
   const auto h = torch::randn({4, 3}).requires_grad_(true), dh = torch::randn({4, 3}).requires_grad_(true);
   const auto out = nn::ensemble_tangent(L, h, dh);
+  // A second-order backward pass is refused rather than silently missing the node.
+  EXPECT_THROW(torch::autograd::grad({out.second.sum()}, {dh}, {}, /*retain_graph=*/true, /*create_graph=*/true),
+               std::exception);
   out.second.sum().backward();  // only the tangent's gradient: the primal's is zero
   EXPECT_EQ(h.grad().abs().sum().item<double>(), 0.0);
   EXPECT_GT(dh.grad().abs().sum().item<double>(), 0.0);
