@@ -7,11 +7,14 @@
 namespace cdm::contraction {
 
 Energies energies(models::ContractionMetric& metric, const torch::Tensor& x, const Displacements& d,
-                  const std::string& reduce) {
+                  const std::string& reduce, bool with_metric) {
   Energies e;
-  e.metric_now = metric->forward(x);
-  e.now = models::quadratic_form(e.metric_now, d.xi);
-  const auto per_member = metric->energy(d.next_state, d.delta_next);  // [K, B]
+  const auto m = metric->energies(x, d.xi, d.next_state, d.delta_next);
+  e.now = m.now;
+  if (with_metric) {
+    e.metric_now = m.factor_now.defined() ? metric->metric_from_factor(m.factor_now) : metric->forward(x);
+  }
+  const auto& per_member = m.next;  // [K, B]
   if (reduce == "weighted" && per_member.size(0) != 1) {
     throw Error(fmt::format("displacement.reduce = weighted needs the combined model's prediction (one member, "
                             "combined_dynamics()); got {} members",

@@ -49,7 +49,7 @@ torch::Tensor policy_stability_term(models::ContractionMetric& metric, const Dyn
   const auto xi = sample_displacements(x, disp.sigma);
   const auto d = propagate(f, controller, x, act, xi, disp, /*differentiable=*/true, tangents);
   nn::FrozenParameters frozen(*metric);
-  const auto e = energies(metric, x, d, disp.reduce);
+  const auto e = energies(metric, x, d, disp.reduce, /*with_metric=*/false);
   return contraction_loss(e.now, e.next, loss.alpha, beta, loss.form);
 }
 

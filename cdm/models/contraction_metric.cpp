@@ -1,9 +1,11 @@
 #include "cdm/models/contraction_metric.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "cdm/core/error.h"
 #include "cdm/data/normalizer.h"
+#include "cdm/models/fused_metric_energy.h"
 #include "cdm/nn/extreme_eigenvalues.h"
 #include "cdm/nn/mlp.h"
 
@@ -57,12 +59,7 @@ void ContractionMetricImpl::check_width(const torch::Tensor& x) const {
 
 torch::Tensor ContractionMetricImpl::packed_factor(const torch::Tensor& x) {
   const auto z = nn::mlp_forward(net_, (x - in_mean) / in_std);
-  if (tril_flat_.device() != z.device()) {
-    tril_flat_ = tril_flat_.to(z.device());
-    tril_row_ = tril_row_.to(z.device());
-    tril_col_ = tril_col_.to(z.device());
-    diag_mask_ = diag_mask_.to(z.device());
-  }
+  move_indices(z.device());
   auto vals = torch::where(diag_mask_, torch::softplus(z) + config_.diag_offset, config_.offdiag_scale * torch::tanh(z));
   if (config_.max_eigenvalue > 0) {
     const double room = config_.max_eigenvalue - config_.epsilon;
@@ -72,6 +69,24 @@ torch::Tensor ContractionMetricImpl::packed_factor(const torch::Tensor& x) {
   return vals;
 }
 
+void ContractionMetricImpl::move_indices(const torch::Device& device) {
+  if (tril_flat_.device() == device) return;
+  tril_flat_ = tril_flat_.to(device);
+  tril_row_ = tril_row_.to(device);
+  tril_col_ = tril_col_.to(device);
+  diag_mask_ = diag_mask_.to(device);
+}
+
+torch::Tensor ContractionMetricImpl::unpack(const torch::Tensor& packed) {
+  move_indices(packed.device());
+  auto shape = packed.sizes().slice(0, packed.dim() - 1).vec();
+  shape.push_back(n_);
+  shape.push_back(n_);
+  auto flat = torch::zeros({packed.numel() / packed.size(-1), n_ * n_}, packed.options());
+  flat = flat.index_copy(1, tril_flat_, packed.reshape({-1, packed.size(-1)}));
+  return flat.view(shape);
+}
+
 torch::Tensor ContractionMetricImpl::factor(const torch::Tensor& x) {
   check_width(x);
   const auto batch_shape = x.sizes().slice(0, x.dim() - 1).vec();
@@ -79,32 +94,81 @@ torch::Tensor ContractionMetricImpl::factor(const torch::Tensor& x) {
   full_shape.push_back(n_);
   full_shape.push_back(n_);
   if (config_.fixed_identity) return torch::eye(n_, x.options()).expand(full_shape);
-  const auto vals = packed_factor(x);
-  auto flat = torch::zeros({vals.numel() / vals.size(-1), n_ * n_}, vals.options());
-  flat = flat.index_copy(1, tril_flat_, vals.reshape({-1, vals.size(-1)}));
-  return flat.view(full_shape);
+  return unpack(packed_factor(x));
 }
 
 torch::Tensor ContractionMetricImpl::energy(const torch::Tensor& x, const torch::Tensor& xi) {
   check_width(x);
   if (xi.sizes() != x.sizes()) throw Error("ContractionMetric: displacements must have the shape of the states");
-  const auto norm2 = xi.square().sum(-1);
-  if (config_.fixed_identity) return norm2;
+  if (config_.fixed_identity) return xi.square().sum(-1);
+  return energy_from_factor(packed_factor(x), xi);
+}
+
+torch::Tensor ContractionMetricImpl::energy_from_factor(const torch::Tensor& packed, const torch::Tensor& xi) {
   // (Lᵀξ)_j = Σ_{i ≥ j} L_ij ξ_i over the packed entries of L.
-  const auto vals = packed_factor(x);
-  const auto terms = vals * xi.index_select(-1, tril_row_);
-  auto shape = xi.sizes().vec();
-  const auto lt_xi = torch::zeros(shape, xi.options()).index_add(-1, tril_col_, terms);
-  return lt_xi.square().sum(-1) + config_.epsilon * norm2;
+  const auto terms = packed * xi.index_select(-1, tril_row_);
+  const auto lt_xi = torch::zeros(xi.sizes(), xi.options()).index_add(-1, tril_col_, terms);
+  return lt_xi.square().sum(-1) + config_.epsilon * xi.square().sum(-1);
+}
+
+MetricEnergies ContractionMetricImpl::energies(const torch::Tensor& x, const torch::Tensor& xi,
+                                               const torch::Tensor& next, const torch::Tensor& delta) {
+  check_width(x);
+  check_width(next);
+  if (x.dim() != 2 || xi.sizes() != x.sizes() || delta.sizes() != next.sizes()) {
+    throw Error(fmt::format("ContractionMetric::energies: expects x, xi [B, n] and next, delta of one shape [.., n] "
+                            "(got x {}, xi {}, next {}, delta {})",
+                            fmt::join(x.sizes(), "x"), fmt::join(xi.sizes(), "x"), fmt::join(next.sizes(), "x"),
+                            fmt::join(delta.sizes(), "x")));
+  }
+  if (config_.fixed_identity) return {xi.square().sum(-1), delta.square().sum(-1), torch::Tensor()};
+  const auto batch_shape = next.sizes().slice(0, next.dim() - 1);
+  if (x.device().is_cpu() && x.scalar_type() == torch::kFloat) {
+    MetricEnergyLayers layers;
+    if (fused_layers(layers)) {
+      const auto flat_next = next.reshape({-1, n_}), flat_delta = delta.reshape({-1, n_});
+      if (fused_metric_energy_supported(layers, x, xi, flat_next, flat_delta)) {
+        auto e = fused_metric_energy(layers, x, xi, flat_next, flat_delta);
+        return {e.now, e.next.view(batch_shape), e.factor_now};
+      }
+    }
+  }
+  const auto factor_now = packed_factor(x);
+  return {energy_from_factor(factor_now, xi), energy_from_factor(packed_factor(next), delta), factor_now};
+}
+
+bool ContractionMetricImpl::fused_layers(MetricEnergyLayers& layers) const {
+  // Linear layers with biases and a ReLU after every one but the last.
+  const auto children = net_->children();
+  for (size_t i = 0; i < children.size(); ++i) {
+    const bool last = i + 1 == children.size();
+    const auto* lin = children[i]->as<torch::nn::Linear>();
+    if (lin == nullptr || !lin->bias.defined()) return false;
+    layers.weight.push_back(lin->weight);
+    layers.bias.push_back(lin->bias);
+    if (last) break;
+    if (children[++i]->as<torch::nn::ReLU>() == nullptr || i + 1 == children.size()) return false;
+  }
+  layers.in_mean = in_mean;
+  layers.in_std = in_std;
+  layers.diag_offset = config_.diag_offset;
+  layers.offdiag_scale = config_.offdiag_scale;
+  layers.epsilon = config_.epsilon;
+  layers.room = config_.max_eigenvalue > 0 ? config_.max_eigenvalue - config_.epsilon : 0.0;
+  return true;
+}
+
+torch::Tensor ContractionMetricImpl::metric_from_factor(const torch::Tensor& packed) {
+  const auto L = unpack(packed);
+  const auto LLt = torch::matmul(L, L.transpose(-1, -2));
+  // Averaging with the transpose makes M exactly symmetric in floating point.
+  return 0.5 * (LLt + LLt.transpose(-1, -2)) + config_.epsilon * torch::eye(n_, packed.options());
 }
 
 torch::Tensor ContractionMetricImpl::forward(const torch::Tensor& x) {
   if (config_.fixed_identity) return factor(x);
-  const auto L = factor(x);
-  const auto eye = torch::eye(n_, x.options());
-  const auto LLt = torch::matmul(L, L.transpose(-1, -2));
-  // Averaging with the transpose makes M exactly symmetric in floating point.
-  return 0.5 * (LLt + LLt.transpose(-1, -2)) + config_.epsilon * eye;
+  check_width(x);
+  return metric_from_factor(packed_factor(x));
 }
 
 MetricSpectrum ContractionMetricImpl::spectrum(const torch::Tensor& x) {

@@ -16,6 +16,7 @@
 #include <torch/torch.h>
 
 #include "cdm/core/config.h"
+#include "cdm/models/fused_metric_energy.h"
 
 namespace cdm::models {
 
@@ -40,6 +41,14 @@ struct MetricSpectrum {
   torch::Tensor condition;   // [B], λ_max / λ_min
 };
 
+// ContractionMetricImpl::energies(): energies at the states and at the next states, the factor at the
+// states (undefined for fixed_identity).
+struct MetricEnergies {
+  torch::Tensor now;         // [B]
+  torch::Tensor next;        // [..] (next's batch shape)
+  torch::Tensor factor_now;  // [B, n(n+1)/2]
+};
+
 class ContractionMetricImpl : public torch::nn::Module {
  public:
   ContractionMetricImpl(int64_t state_dim, const ContractionMetricConfig& config);
@@ -51,6 +60,14 @@ class ContractionMetricImpl : public torch::nn::Module {
   // The energy ξᵀM(x)ξ = ‖L(x)ᵀξ‖² + ε‖ξ‖² of displacements xi at states x ([.., n] each) → [..],
   // without forming M.
   torch::Tensor energy(const torch::Tensor& x, const torch::Tensor& xi);
+  // The energies at two sets of states in one pass: ξᵀM(x)ξ for x, xi [B, n] and δᵀM(x')δ for next,
+  // delta [.., n] (the members' next states), with the packed factor L(x) [B, n(n+1)/2] for the
+  // penalties on M(x) (metric_from_factor). Float32 CPU runs the fused kernel (fused_metric_energy.h);
+  // elsewhere tensor operations. Differentiable to first order in every input and parameter.
+  MetricEnergies energies(const torch::Tensor& x, const torch::Tensor& xi, const torch::Tensor& next,
+                          const torch::Tensor& delta);
+  // M = LLᵀ + εI from packed factors [.., n(n+1)/2] → [.., n, n].
+  torch::Tensor metric_from_factor(const torch::Tensor& packed);
   // Eigenvalue summary of M(x) (no gradient).
   MetricSpectrum spectrum(const torch::Tensor& x);
   // Sets the input normalisation x ↦ (x − mean)/std used before the network; a coordinate of spread
@@ -67,6 +84,14 @@ class ContractionMetricImpl : public torch::nn::Module {
   torch::nn::Sequential net_{nullptr};
   // The n(n+1)/2 entries of L below and on the diagonal (row-major), scaled by the spectrum bound.
   torch::Tensor packed_factor(const torch::Tensor& x);
+  // ‖Lᵀξ‖² + ε‖ξ‖² from packed factors and displacements [.., n].
+  torch::Tensor energy_from_factor(const torch::Tensor& packed, const torch::Tensor& xi);
+  // L [.., n, n] from packed factors [.., n(n+1)/2].
+  torch::Tensor unpack(const torch::Tensor& packed);
+  void move_indices(const torch::Device& device);
+  // The network and factor map as the fused kernel takes them; false where the network is not
+  // Linear layers with ReLUs between them.
+  bool fused_layers(MetricEnergyLayers& layers) const;
   void check_width(const torch::Tensor& x) const;
 
   // Positions of the packed entries: in the flattened L, their rows and columns, the diagonal ones.

@@ -5,6 +5,7 @@
 
 #include "cdm/core/error.h"
 #include "cdm/nn/gemm.h"
+#include "cdm/nn/gradients.h"
 
 namespace cdm::nn {
 namespace {
@@ -62,16 +63,6 @@ CDM_ROW_LOOP void gate_rows(float* __restrict primal, float* __restrict tangent,
   for (int64_t j = 0; j < W; ++j) {
     primal[j] *= gate[j];
     tangent[j] *= gate[j];
-  }
-}
-
-// The backward passes run on raw buffers: their results carry no graph. A backward pass that records
-// one (create_graph) would get second-order gradients that silently miss these nodes, so it is refused.
-void refuse_second_order(const char* what) {
-  if (torch::GradMode::is_enabled()) {
-    throw Error(fmt::format("{}: the fused pass is differentiable to first order only (a backward pass with "
-                            "create_graph reached it)",
-                            what));
   }
 }
 

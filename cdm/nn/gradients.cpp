@@ -4,6 +4,10 @@
 #include <cmath>
 #include <cstdint>
 
+#include <fmt/format.h>
+
+#include "cdm/core/error.h"
+
 namespace cdm::nn {
 namespace {
 
@@ -74,6 +78,14 @@ void clip_grad_norm(const std::vector<torch::Tensor>& params, double max_norm) {
 
 void set_grads_to_none(const std::vector<torch::Tensor>& params) {
   for (const auto& p : params) p.mutable_grad() = torch::Tensor();
+}
+
+void refuse_second_order(const char* what) {
+  if (torch::GradMode::is_enabled()) {
+    throw Error(fmt::format("{}: the fused pass is differentiable to first order only (a backward pass with "
+                            "create_graph reached it)",
+                            what));
+  }
 }
 
 }  // namespace cdm::nn

@@ -17,4 +17,9 @@ void clip_grad_norm(const std::vector<torch::Tensor>& params, double max_norm);
 // Sets every gradient of `params` to undefined.
 void set_grads_to_none(const std::vector<torch::Tensor>& params);
 
+// For the backward passes of fused nodes that run on raw buffers (their results carry no graph): a
+// backward pass that records one (create_graph) would get second-order gradients that silently miss
+// such a node, so it is refused with a cdm::Error naming `what`.
+void refuse_second_order(const char* what);
+
 }  // namespace cdm::nn
