@@ -3,10 +3,9 @@
 // displacements ξ and at the next states x' with their displacements δ, through one pass of the
 // metric's network over the stacked rows [x; x'] and the softplus-Cholesky map of each row (factor
 // entries, spectrum bound, ‖Lᵀξ‖² + ε‖ξ‖²) in one loop, with a backward pass of one product per layer
-// and kind of gradient. Per metric update and stability term the tensor operations of these maps were
-// about a hundred small LibTorch calls in each direction. ContractionMetricImpl::energies runs it on
-// float32 CPU and falls back to the tensor operations elsewhere; both agree in values and first-order
-// gradients (tests/models/fused_metric_energy_test.cpp).
+// and kind of gradient, in place of two network passes and a few dozen small LibTorch operations each
+// way. ContractionMetricImpl::energies runs it on float32 CPU and falls back to the tensor operations
+// elsewhere; both agree in values and first-order gradients (tests/models/fused_metric_energy_test.cpp).
 
 #include <vector>
 
