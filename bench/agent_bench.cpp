@@ -1,8 +1,8 @@
 // One full iteration of the `paper` preset (Appendix C.2: one iteration's env steps collected with
 // the policy, 50 ensemble, 25 metric and 50 policy updates with H = 5 model rollouts, B = 256),
 // for CDM and for the same parts without the metric and the contraction term
-// (BM_CdmNoMetricIteration: the runner, the SAC learner, the ensemble and the model rollouts of
-// CDM, with no metric updates and β_stab = 0). Their ratio is the overhead of CDM's contraction
+// (BM_CdmIterationPair times both alternately; "without": the runner, the SAC learner, the ensemble
+// and the model rollouts of CDM, with no metric updates and β_stab = 0). Their ratio is the overhead of CDM's contraction
 // machinery at the same schedule (the paper claims 1.23x against MBPO). Algorithms are made
 // through the registry.
 
@@ -44,30 +44,47 @@ agents::RunConfig iteration_config(const std::string& env, bool contraction) {
   return c;
 }
 
-void run_iterations(benchmark::State& state, const std::string& env, bool contraction) {
+// Both iterations alternately in one benchmark, each timed on its own (the order swapped every
+// time): a slow spell of the machine falls on both alike, where two benchmarks run one after the
+// other would give it to one of them (by more than the ratio's distance from its floor). The
+// reported time is the pair's; the counters cdm_ms and no_metric_ms the mean of each iteration.
+void BM_CdmIterationPair(benchmark::State& state, const std::string& env) {
   at::set_num_threads(1);
-  const auto config = iteration_config(env, contraction);
-  const auto agent = experiments::make_algorithm("cdm", config, bench::device());
+  const auto with = experiments::make_algorithm("cdm", iteration_config(env, true), bench::device());
+  const auto without = experiments::make_algorithm("cdm", iteration_config(env, false), bench::device());
   // The first iteration holds the random warm-up and the first fit of every network.
-  agent->iterate();
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(agent->iterate());
+  with->iterate();
+  without->iterate();
+  using clock = std::chrono::steady_clock;
+  const auto timed = [](agents::Algorithm& agent) {
+    const auto start = clock::now();
+    benchmark::DoNotOptimize(agent.iterate());
     bench::sync();
+    return std::chrono::duration<double, std::milli>(clock::now() - start).count();
+  };
+  double with_ms = 0.0, without_ms = 0.0;
+  bool with_first = true;
+  for (auto _ : state) {
+    if (with_first) {
+      with_ms += timed(*with);
+      without_ms += timed(*without);
+    } else {
+      without_ms += timed(*without);
+      with_ms += timed(*with);
+    }
+    with_first = !with_first;
   }
-  state.counters["env_steps"] = static_cast<double>(config.settings<agents::CdmSettings>().schedule.iteration_steps);
+  state.counters["cdm_ms"] = benchmark::Counter(with_ms, benchmark::Counter::kAvgIterations);
+  state.counters["no_metric_ms"] = benchmark::Counter(without_ms, benchmark::Counter::kAvgIterations);
+  state.counters["env_steps"] =
+      static_cast<double>(iteration_config(env, true).settings<agents::CdmSettings>().schedule.iteration_steps);
 }
 
-void BM_CdmIteration(benchmark::State& state, const std::string& env) { run_iterations(state, env, true); }
-void BM_CdmNoMetricIteration(benchmark::State& state, const std::string& env) { run_iterations(state, env, false); }
-
-// At least 3 s each (3 to 6 iterations): one iteration's time varies by a few per cent on this machine,
-// as much as the ratio's distance from its floor.
-BENCHMARK_CAPTURE(BM_CdmIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond)->MinTime(3);
-BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond)->MinTime(3);
-BENCHMARK_CAPTURE(BM_CdmIteration, half_cheetah, std::string("half_cheetah"))->Unit(benchmark::kSecond)->MinTime(3);
-BENCHMARK_CAPTURE(BM_CdmNoMetricIteration, half_cheetah, std::string("half_cheetah"))
+// At least 6 s (3 to 6 pairs): one iteration's time varies by a few per cent on this machine.
+BENCHMARK_CAPTURE(BM_CdmIterationPair, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond)->MinTime(6);
+BENCHMARK_CAPTURE(BM_CdmIterationPair, half_cheetah, std::string("half_cheetah"))
     ->Unit(benchmark::kSecond)
-    ->MinTime(3);
+    ->MinTime(6);
 
 // The iterations' GEMM floors: the matrix products of one iteration after the first (recorded with
 // nn::GemmRecorder; oneDNN's, so none on a GPU) replayed alone. Their ratio is the floor of the

@@ -2,6 +2,7 @@
 
 #include <istream>
 #include <regex>
+#include <set>
 #include <tuple>
 #include <utility>
 
@@ -59,6 +60,12 @@ std::map<std::string, BenchTiming> bench_timings(const nlohmann::json& results) 
     t.ms = to_ms(b["real_time"].get<double>(), b["time_unit"].get<std::string>());
     t.items_per_second = b.value("items_per_second", 0.0);
     t.flops = b.value("flops", 0.0);
+    static const std::set<std::string> fields{"real_time", "cpu_time", "iterations", "repetitions",
+                                              "repetition_index", "threads", "family_index",
+                                              "per_family_instance_index"};
+    for (const auto& [key, value] : b.items()) {
+      if (value.is_number() && fields.count(key) == 0) t.counters[key] = value.get<double>();
+    }
     // Run options that Google Benchmark appends to a name (`Iterations(1)`, `MinTime(3)`, `UseManualTime()`)
     // are not part of what is measured.
     static const std::regex options(R"(/(iterations:\d+|min_time:[0-9.]+|manual_time|real_time|process_time))");
@@ -89,10 +96,22 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
           1.05 * floor, floor, t.at(floor_cdm).flops * 1e-9, t.at(floor_bare).flops * 1e-9,
           t.at(floor_cdm).ms / t.at(floor_bare).ms);
     }
-    if (has(cdm) && has(bare)) {
+    // Both timed alternately in one benchmark (BM_CdmIterationPair), or, in older results, one
+    // benchmark each.
+    const std::string pair = fmt::format("BM_CdmIterationPair/{}", env);
+    double with_ms = 0.0, without_ms = 0.0;
+    const char* how = "";
+    if (has(pair) && t.at(pair).counters.count("cdm_ms") && t.at(pair).counters.count("no_metric_ms")) {
+      with_ms = t.at(pair).counters.at("cdm_ms");
+      without_ms = t.at(pair).counters.at("no_metric_ms");
+      how = ", alternating";
+    } else if (has(cdm) && has(bare)) {
+      with_ms = t.at(cdm).ms;
+      without_ms = t.at(bare).ms;
+    }
+    if (with_ms > 0 && without_ms > 0) {
       rows.push_back({fmt::format("CDM / CDM without metric and contraction term, iteration time, {}", env),
-                      fmt::format("{:.3f} ({:.0f} ms / {:.0f} ms)", t.at(cdm).ms / t.at(bare).ms, t.at(cdm).ms,
-                                  t.at(bare).ms),
+                      fmt::format("{:.3f} ({:.0f} ms / {:.0f} ms{})", with_ms / without_ms, with_ms, without_ms, how),
                       target});
     }
   }

@@ -29,6 +29,7 @@ struct BenchTiming {
   double ms = 0.0;
   double items_per_second = 0.0;
   double flops = 0.0;  // the counter `flops` (floating-point operations per iteration) where there is one
+  std::map<std::string, double> counters;  // every numeric counter (Google Benchmark writes them beside the times)
 };
 std::map<std::string, BenchTiming> bench_timings(const nlohmann::json& results);
 

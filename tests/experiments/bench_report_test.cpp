@@ -26,8 +26,8 @@ nlohmann::json sample_results() {
        "flops": 3.0e11},
       {"name": "BM_GemmRate/cdm_no_metric_iteration/pendulum", "run_type": "iteration", "real_time": 1000,
        "time_unit": "ms", "flops": 2.0e11},
-      {"name": "BM_CdmIteration/half_cheetah", "run_type": "iteration", "real_time": 2, "time_unit": "s"},
-      {"name": "BM_CdmNoMetricIteration/half_cheetah", "run_type": "iteration", "real_time": 1, "time_unit": "s"},
+      {"name": "BM_CdmIterationPair/half_cheetah/min_time:6.000", "run_type": "iteration", "real_time": 3,
+       "time_unit": "s", "cdm_ms": 2000, "no_metric_ms": 1000, "env_steps": 10000},
       {"name": "BM_StabilityTerm/jvp/3", "run_type": "iteration", "real_time": 3, "time_unit": "ms"},
       {"name": "BM_GemmRate/stability/3/1", "run_type": "iteration", "real_time": 2, "time_unit": "ms"},
       {"name": "BM_EnvStep/reacher", "run_type": "iteration", "real_time": 20, "time_unit": "us",
@@ -66,6 +66,8 @@ TEST(BenchReport, ReadsPeerTimings) {
 TEST(BenchReport, TimesInMillisecondsAndAggregatesSkipped) {
   const auto t = experiments::bench_timings(sample_results());
   EXPECT_DOUBLE_EQ(t.at("BM_CdmIteration/pendulum").ms, 3300.0);
+  EXPECT_DOUBLE_EQ(t.at("BM_CdmIterationPair/half_cheetah").counters.at("no_metric_ms"), 1000.0);
+  EXPECT_EQ(t.at("BM_CdmIterationPair/half_cheetah").counters.count("real_time"), 0u);
   EXPECT_DOUBLE_EQ(t.at("BM_EnvStep/reacher").ms, 0.02);
   EXPECT_DOUBLE_EQ(t.at("BM_EnsembleUpdate/17/6").ms, 16.0);
   EXPECT_EQ(t.count("BM_EnsembleUpdate/17/6_mean"), 0u);
@@ -84,8 +86,10 @@ TEST(BenchReport, MarkdownHoldsTheRatiosThatTheResultsSupport) {
                             "(3300 ms / 3000 ms) | ≤ 1.575: 1.05 × the arithmetic floor 1.500 (300.0 / 200.0 GFLOP "
                             "of GEMM; the products alone take 1.500x) |"));
   // Without the floors' benchmarks the target says what is missing.
-  EXPECT_THAT(md, HasSubstr("iteration time, half_cheetah | 2.000 (2000 ms / 1000 ms) | within 5 % of its "
-                            "arithmetic floor (BM_GemmRate/cdm_*iteration not run) |"));
+  // The pair timed alternately, from its counters; without the floors' benchmarks the target says
+  // what is missing.
+  EXPECT_THAT(md, HasSubstr("iteration time, half_cheetah | 2.000 (2000 ms / 1000 ms, alternating) | within 5 % "
+                            "of its arithmetic floor (BM_GemmRate/cdm_*iteration not run) |"));
   EXPECT_THAT(md, HasSubstr("| stability term / its GEMM floor, n=3 m=1 | 1.50 (3.00 ms / 2.00 ms) |  |"));
   EXPECT_THAT(md, HasSubstr("| env / raw mj_step steps per second, reacher | 0.980 | ≥ 0.95 |"));
   EXPECT_THAT(md, HasSubstr("| PyTorch-Python peer / CDM, ensemble_update n=17 m=6 | 3.00 (48.00 ms / 16.00 ms) | ≥ 2.5 |"));
