@@ -2,9 +2,9 @@
 // the policy, 50 ensemble, 25 metric and 50 policy updates with H = 5 model rollouts, B = 256),
 // for CDM and for the same parts without the metric and the contraction term
 // (BM_CdmIterationPair times both alternately; "without": the runner, the SAC learner, the ensemble
-// and the model rollouts of CDM, with no metric updates and β_stab = 0). Their ratio is the overhead of CDM's contraction
-// machinery at the same schedule (the paper claims 1.23x against MBPO). Algorithms are made
-// through the registry.
+// and the model rollouts of CDM, with no metric updates and β_stab = 0). Their ratio is the overhead
+// of CDM's contraction machinery at the same schedule (the paper claims 1.23x against MBPO).
+// Algorithms are made through the registry.
 
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>

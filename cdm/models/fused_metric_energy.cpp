@@ -193,8 +193,10 @@ class MetricEnergyNode : public torch::autograd::Function<MetricEnergyNode> {
     ctx->saved_data["xi"] = xi;
     ctx->saved_data["delta"] = delta;
     ctx->saved_data["in_std"] = layers->in_std;
-    ctx->saved_data["map"] =
-        std::vector<double>{layers->diag_offset, layers->offdiag_scale, layers->epsilon, layers->room};
+    ctx->saved_data["diag_offset"] = layers->diag_offset;
+    ctx->saved_data["offdiag_scale"] = layers->offdiag_scale;
+    ctx->saved_data["epsilon"] = layers->epsilon;
+    ctx->saved_data["room"] = layers->room;
     (void)params;  // the layers' weights and biases again, as inputs: autograd's edges to them
     return {pass.out.now, pass.out.next, pass.out.factor_now};
   }
@@ -208,12 +210,11 @@ class MetricEnergyNode : public torch::autograd::Function<MetricEnergyNode> {
     const auto xi = ctx->saved_data["xi"].toTensor();
     const auto delta = ctx->saved_data["delta"].toTensor();
     const auto in_std = ctx->saved_data["in_std"].toTensor();
-    const auto m = ctx->saved_data["map"].toDoubleVector();
-    MetricEnergyLayers map_params;
-    map_params.diag_offset = m[0];
-    map_params.offdiag_scale = m[1];
-    map_params.epsilon = m[2];
-    map_params.room = m[3];
+    MetricEnergyLayers map_params;  // the factor map's constants (the tensors are the saved ones above)
+    map_params.diag_offset = ctx->saved_data["diag_offset"].toDouble();
+    map_params.offdiag_scale = ctx->saved_data["offdiag_scale"].toDouble();
+    map_params.epsilon = ctx->saved_data["epsilon"].toDouble();
+    map_params.room = ctx->saved_data["room"].toDouble();
     const size_t layers = weights.size();
     const int64_t B = xi.size(0), R = delta.size(0), T = B + R, n = xi.size(1), p = z.size(1);
     const RowMap map = row_map(map_params, n);
