@@ -91,7 +91,7 @@ Cpo::Cpo(const agents::RunConfig& config, torch::Device device)
 }
 
 std::vector<std::string> Cpo::stat_columns() const {
-  return {"value_loss", "cost_value_loss", "train_cost", "step_case", "step_fraction", "kl", "entropy"};
+  return {"value_loss", "cost_value_loss", "train_cost", "episode_cost", "step_case", "step_fraction", "kl", "entropy"};
 }
 
 double Cpo::fit_value(models::ValueNetwork& net, nn::Adam& opt, const torch::Tensor& obs, const torch::Tensor& targets) {
@@ -138,11 +138,12 @@ agents::IterationStats Cpo::iterate() {
     cost_adv = ac.reshape({-1});
     cost_adv = cost_adv - cost_adv.mean();
   }
-  // Episode scale: mean episode length in the rollout (the whole rollout when none ended).
-  const double ends = ro.episode_end.sum().item<double>();
-  const double horizon = ends > 0 ? static_cast<double>(B) / ends : static_cast<double>(T);
-  const double episode_cost = horizon * ro.costs.mean().item<double>();
-  const double c_violation = episode_cost - c.cost_limit;
+  // J_C and the episode length H from the episodes this rollout finished (estimate_episode_cost).
+  const auto episodes = runner_.take_train_episodes();
+  episode_estimate_ = estimate_episode_cost(episodes.count, episodes.mean_cost, episodes.mean_length, episode_estimate_,
+                                            ro.costs.mean().item<double>(), runner_.spec().max_episode_steps, T);
+  const double horizon = episode_estimate_.length;
+  const double c_violation = episode_estimate_.cost - c.cost_limit;
 
   // Old distribution, fixed.
   torch::Tensor old_mean, old_log_std;
@@ -187,12 +188,7 @@ agents::IterationStats Cpo::iterate() {
     const double kl = mean_kl().item<double>();
     const auto [rs, cs] = surrogates();
     const double reward_gain = rs.item<double>() - reward_old, cost_change = cs.item<double>() - cost_old;
-    bool ok = std::isfinite(kl) && kl <= c.max_kl;
-    if (dir.kind == CpoCase::recovery) {
-      ok = ok && cost_change <= 0.0;
-    } else {
-      ok = ok && reward_gain >= 0.0 && cost_change <= std::max(-c_violation, 0.0);
-    }
+    const bool ok = cpo_accepts_step(kl, c.max_kl, reward_gain, cost_change, c_violation);
     if (ok) {
       accepted = frac;
       kl_value = kl;
@@ -206,7 +202,6 @@ agents::IterationStats Cpo::iterate() {
 
   agents::IterationStats stats;
   stats.iteration = runner_.iteration() + 1;
-  const auto episodes = runner_.take_train_episodes();
   stats.train_return = episodes.mean_return;
   const double train_cost = episodes.mean_cost;
   runner_.check_finite("value_loss", value_loss);
@@ -217,6 +212,7 @@ agents::IterationStats Cpo::iterate() {
   stats.values = {{"value_loss", value_loss},
                   {"cost_value_loss", cost_value_loss},
                   {"train_cost", train_cost},
+                {"episode_cost", episode_estimate_.cost},
                   {"step_case", static_cast<double>(static_cast<int>(dir.kind))},
                   {"step_fraction", accepted},
                   {"kl", kl_value},
@@ -247,6 +243,7 @@ void Cpo::save(torch::serialize::OutputArchive& archive) const {
   nn::write_module(archive, "cost_value", *cost_value_);
   archive.write("value_opt", vopt);
   archive.write("cost_value_opt", copt);
+  archive.write("episode_estimate", torch::tensor({episode_estimate_.cost, episode_estimate_.length}, torch::kDouble));
 }
 
 void Cpo::load(torch::serialize::InputArchive& archive) {
@@ -263,8 +260,16 @@ void Cpo::load(torch::serialize::InputArchive& archive) {
   nn::copy_into(policy, policy_params_);
   nn::copy_into(value, value_->parameters());
   nn::copy_into(cost_value, cost_value_->parameters());
+  // Written since the estimate is kept; an older checkpoint starts without one.
+  EpisodeCostEstimate estimate;
+  torch::Tensor e;
+  if (archive.try_read("episode_estimate", e)) {
+    if (e.numel() != 2 || e.scalar_type() != torch::kDouble) throw Error("checkpoint: malformed CPO episode estimate");
+    estimate = {e[0].item<double>(), e[1].item<double>()};
+  }
   value_opt_->commit(std::move(vs));
   cost_value_opt_->commit(std::move(cs));
+  episode_estimate_ = estimate;
 }
 
 }  // namespace cdm::baselines

@@ -1,20 +1,23 @@
 #pragma once
 // CPO (Achiam, Held, Tamar, Abbeel 2017): constrained policy optimisation for one cost constraint
-// J_C(π) ≤ cost_limit (the expected cost per episode). Each iteration: a rollout of the on-policy
-// runner (env.cost must be on), GAE(λ) advantages of the reward and of the cost, the gradients g of
-// the reward surrogate E[ρ·Â] (Â normalised) and b of the cost surrogate H_ep·E[ρ·Â_C] (Â_C centred,
-// H_ep the rollout's mean episode length, so that bᵀx is a change of the episode cost), the Fisher
-// products by double back-propagation of the mean KL (damping `cg_damping`), H⁻¹g and H⁻¹b by
-// conjugate gradients, the analytic step of cpo_direction() (a recovery step when no feasible point
-// is in the trust region), and a backtracking line search that accepts the first step with
-// KL ≤ max_kl whose surrogates improve (the reward, or the cost on recovery) and keep the
-// linearised cost within the budget. The value networks of reward and cost are fitted by Adam
-// regression on their GAE returns. `--algo cpo`.
+// J_C(π) ≤ cost_limit (the expected summed cost of an episode). Each iteration: a rollout of the
+// on-policy runner (env.cost must be on); J_C and the mean episode length H from the episodes the
+// rollout finished (estimate_episode_cost: the last known values when none finished); GAE(λ)
+// advantages of the reward and of the cost; the gradients g of the reward surrogate E[ρ·Â]
+// (Â normalised) and b of the cost surrogate H·E[ρ·Â_C] (Â_C centred; with the factor H, bᵀx is a
+// change of the episode cost, as jachiam/cpo rescales it); the Fisher products by double
+// back-propagation of the mean KL (damping `cg_damping`); H⁻¹g and H⁻¹b by conjugate gradients;
+// the analytic step of cpo_direction() (a recovery step when no feasible point is in the trust
+// region); and a backtracking line search that accepts the first step cpo_accepts_step() accepts
+// (KL ≤ max_kl, the cost surrogate's change ≤ max(−c, 0), and a reward that does not decrease only
+// when the policy is feasible). The value networks of reward and cost are fitted by Adam regression
+// on their GAE returns. `--algo cpo`.
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "baselines/cpo/cpo_step.h"
 #include "cdm/agents/algorithm.h"
 #include "cdm/agents/on_policy_runner.h"
 #include "cdm/agents/run_config.h"
@@ -81,6 +84,7 @@ class Cpo : public agents::Algorithm {
   models::ValueNetwork value_{nullptr}, cost_value_{nullptr};
   std::vector<torch::Tensor> policy_params_;
   std::unique_ptr<nn::Adam> value_opt_, cost_value_opt_;
+  EpisodeCostEstimate episode_estimate_;  // the last J_C and H (estimate_episode_cost)
 };
 
 }  // namespace cdm::baselines

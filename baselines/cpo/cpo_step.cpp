@@ -1,5 +1,6 @@
 #include "baselines/cpo/cpo_step.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -57,6 +58,27 @@ CpoDirection cpo_direction(double q, double r, double s, double c, double delta)
   d.alpha = 1.0 / lambda;
   d.beta = r / (lambda * s) + c / s;
   return d;
+}
+
+EpisodeCostEstimate estimate_episode_cost(int finished, double mean_cost, double mean_length,
+                                          const EpisodeCostEstimate& last, double cost_per_step, int time_limit,
+                                          int64_t steps_per_env) {
+  const EpisodeCostEstimate measured{mean_cost, mean_length};
+  if (finished > 0 && measured.known()) return measured;
+  if (last.known()) return last;
+  const double length = time_limit > 0 ? static_cast<double>(time_limit) : static_cast<double>(steps_per_env);
+  if (!(length > 0) || !std::isfinite(cost_per_step)) {
+    throw Error(fmt::format("CPO: no episode cost to estimate (cost per step {}, episode length {})", cost_per_step,
+                            length));
+  }
+  return {cost_per_step * length, length};
+}
+
+bool cpo_accepts_step(double kl, double max_kl, double reward_gain, double cost_change, double violation) {
+  if (!std::isfinite(kl) || kl > max_kl || !std::isfinite(reward_gain)) return false;
+  if (!std::isfinite(cost_change) || cost_change > std::max(-violation, 0.0)) return false;
+  const bool feasible = violation < 0.0;
+  return !feasible || reward_gain >= 0.0;
 }
 
 }  // namespace cdm::baselines

@@ -5,8 +5,10 @@
 // For x' = f(x, π(x)) with the exact closed-loop Jacobian A_cl = ∂f/∂x + ∂f/∂u·∂π/∂x, contraction
 // at rate α in the metric M = W⁻¹, A_clᵀ M(x') A_cl ⪯ α² M(x), is equivalent to
 //   C(x) = A_cl W(x) A_clᵀ − α² W(x') ⪯ 0
-// (with B = W(x')^{-1/2} A_cl W(x)^{1/2}: BᵀB ⪯ α²I ⇔ BBᵀ ⪯ α²I). This is the discrete form of
-// C3M's Ṁ + A_clᵀM + MA_cl + 2λM ≺ 0 written for the dual metric, as C3M writes it for W.
+// (with B = W(x')^{-1/2} A_cl W(x)^{1/2}: BᵀB ⪯ α²I ⇔ BBᵀ ⪯ α²I). C3M writes its condition
+// Ṁ + A_clᵀM + MA_cl + 2λM ≺ 0 for M = W⁻¹ (sundw2014/C3M main.py: `M = torch.inverse(W)`, then
+// `Contraction = dot_M + (A + BK)ᵀM + M(A + BK) + 2λM`), and only its control-direction conditions
+// C1, C2 for W; the discrete form here is equivalent to the one for M and needs no inverse.
 // C3M's losses, with unit directions z drawn per state:
 //   condition: E[relu(zᵀ(C + ε·I)z)]      bound: E[relu(zᵀ(W(x) − w_ub·I)z)]
 // C3M averages its hinge over the violating (z, x) pairs only; the mean here is over all pairs, so

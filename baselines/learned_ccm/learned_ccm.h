@@ -1,7 +1,7 @@
 #pragma once
 // Learned CCM: C3M (Sun, Jha, Fan, "Learning Certified Control using Contraction Metric", CoRL 2020;
 // code sundw2014/C3M) adapted to a learned dynamics model, as the penalty on an SAC policy
-// (BASELINES.md, "Learned CCM"). `--algo learned_ccm`.
+// (docs/algorithms.md, "Learned CCM"). `--algo learned_ccm`.
 //
 // The parts and schedule are CDM's, the model-based SAC core (cdm/agents/model_based_sac.h): the
 // off-policy runner, the SAC learner on model rollouts mixed with real data, the dynamics ensemble

@@ -30,8 +30,10 @@ void MbpoSchedule::visit(config::Visitor& v) {
           config::closed(1, 1000));
   v.field("rollout_max_length", rollout_max_length, "rollout length k from epoch rollout_max_epoch on",
           config::closed(1, 1000));
-  v.field("rollout_min_epoch", rollout_min_epoch, "epoch at which k starts to grow", config::closed(0, 1000000));
-  v.field("rollout_max_epoch", rollout_max_epoch, "epoch at which k reaches rollout_max_length",
+  v.field("rollout_min_epoch", rollout_min_epoch, "epoch (counted from the end of the warm-up) at which k starts to grow",
+          config::closed(0, 1000000));
+  v.field("rollout_max_epoch", rollout_max_epoch,
+          "epoch (counted from the end of the warm-up) at which k reaches rollout_max_length",
           config::closed(0, 1000000));
   v.field("epoch_steps", epoch_steps, "env steps per epoch of the rollout-length schedule and the model buffer",
           config::closed(1, 100000000));
@@ -64,7 +66,10 @@ void MbpoSettings::validate() const {
 }
 
 int mbpo_rollout_length(const MbpoSchedule& s, int64_t env_steps) {
-  const double epoch = static_cast<double>(env_steps / s.epoch_steps);
+  // Epochs count from the end of the exploration steps (jannerm/mbpo mbpo.py: `self._epoch` starts
+  // after `_initial_exploration_hook`; mbrl-lib mbpo.py: `epoch = 0` after the exploration).
+  const int64_t trained = std::max<int64_t>(0, env_steps - s.warmup_steps);
+  const double epoch = static_cast<double>(trained / s.epoch_steps);
   const double span = std::max(1, s.rollout_max_epoch - s.rollout_min_epoch);
   const double t = std::clamp((epoch - s.rollout_min_epoch) / span, 0.0, 1.0);
   const double k = s.rollout_min_length + t * (s.rollout_max_length - s.rollout_min_length);

@@ -7,7 +7,8 @@
 // that keeps the last `model_retain_epochs` epochs of rollouts. After each env step SAC makes
 // `updates_per_step` (G) updates on batches of which a `real_ratio` share is real data. The
 // rollout length k grows linearly from `rollout_min_length` at epoch `rollout_min_epoch` to
-// `rollout_max_length` at `rollout_max_epoch` (an epoch = `epoch_steps` env steps). `--algo mbpo`.
+// `rollout_max_length` at `rollout_max_epoch` (an epoch = `epoch_steps` env steps, counted from the
+// end of the `warmup_steps` exploration steps, as in jannerm/mbpo and mbrl-lib). `--algo mbpo`.
 
 #include <cstdint>
 #include <memory>
@@ -31,7 +32,7 @@ struct MbpoSchedule : agents::OffPolicySchedule {
   int rollout_min_length = 1;
   int rollout_max_length = 1;
   int rollout_min_epoch = 20;
-  int rollout_max_epoch = 100;
+  int rollout_max_epoch = 150;
   int64_t epoch_steps = 1000;
   int model_retain_epochs = 1;
   double real_ratio = 0.05;
@@ -49,7 +50,9 @@ struct MbpoSettings : agents::AlgorithmSettingsOf<MbpoSettings> {
   void validate() const override;
 };
 
-// The rollout length k at `env_steps` (MBPO's linear schedule over epochs).
+// The rollout length k at `env_steps` (MBPO's linear schedule over the epochs after the warm-up:
+// k = min_length up to epoch rollout_min_epoch, then linear, truncated to an integer, to max_length
+// at rollout_max_epoch).
 int mbpo_rollout_length(const MbpoSchedule& schedule, int64_t env_steps);
 
 class Mbpo : public agents::Algorithm {

@@ -16,7 +16,9 @@
 
 namespace cdm::baselines {
 
-// Defaults: mbrl-lib's PETS on cartpole (BASELINES.md). Fields are documented in visit().
+// Defaults: mbrl-lib's PETS on cartpole (mbrl/examples/conf/overrides/pets_cartpole.yaml: horizon
+// 15, 5 iterations, population 350, elite ratio 0.1, α 0.1; algorithm/pets.yaml: 20 particles).
+// Fields are documented in visit().
 struct CemConfig : config::Section {
   int horizon = 15;
   int population = 350;

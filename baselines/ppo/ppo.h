@@ -1,6 +1,6 @@
 #pragma once
 // PPO (Schulman et al. 2017) with the clipped surrogate, as in its common implementations (SB3,
-// CleanRL; settings in BASELINES.md): rollouts of `schedule.rollout_steps` env steps from the
+// CleanRL; settings in docs/algorithms.md): rollouts of `schedule.rollout_steps` env steps from the
 // on-policy runner (observation normalisation, reward scaling), GAE(λ) advantages normalised per
 // minibatch, `epochs` passes of `minibatches` minibatches over the rollout, loss = clipped surrogate
 // + value_coef·MSE(V, return) − entropy_coef·entropy, one Adam over the policy and the value network
@@ -69,6 +69,8 @@ class Ppo : public agents::Algorithm {
   models::DiagonalGaussianPolicy& policy() { return policy_; }
   models::ValueNetwork& value() { return value_; }
   agents::OnPolicyRunner& runner() { return runner_; }
+  // The one Adam over the policy's and the value network's parameters.
+  const nn::Adam& optimizer() const { return *opt_; }
 
  private:
   PpoSettings settings_;

@@ -17,7 +17,9 @@
 namespace cdm::baselines {
 
 // Hyper-parameters of TD3 (config section `td3`); defaults from the TD3 paper and its code
-// (sfujim/TD3, BASELINES.md). Noise scales are fractions of the action box's half-width.
+// (sfujim/TD3 TD3.py: 2 × 256 ReLU, Adam 3e-4; main.py: batch_size 256, discount 0.99, tau 0.005,
+// expl_noise 0.1, policy_noise 0.2, noise_clip 0.5, policy_freq 2; docs/algorithms.md). Noise
+// scales are fractions of the action box's half-width.
 struct Td3Config : config::Section {
   int hidden_width = 256;
   int hidden_layers = 2;

@@ -152,6 +152,7 @@ Rollout OnPolicyRunner::collect(const SamplingPolicy& policy) {
       if (ea[t][i] != 0.0) {
         finished_return_sum_ += episode_return_[i];
         finished_cost_sum_ += episode_cost_[i];
+        finished_length_sum_ += envs_[static_cast<size_t>(i)]->elapsed_steps();
         ++finished_episodes_;
         episode_return_[i] = episode_cost_[i] = discounted_return_[i] = 0.0;
         envs_[static_cast<size_t>(i)]->reset_into(cur);
@@ -184,12 +185,13 @@ EvalResult OnPolicyRunner::evaluate(const MeanPolicy& policy, int episodes, uint
 
 OnPolicyRunner::TrainEpisodes OnPolicyRunner::take_train_episodes() {
   const double nan = std::nan("");
-  TrainEpisodes t{nan, nan};
+  TrainEpisodes t{nan, nan, nan, finished_episodes_};
   if (finished_episodes_ > 0) {
     t.mean_return = finished_return_sum_ / finished_episodes_;
     t.mean_cost = finished_cost_sum_ / finished_episodes_;
+    t.mean_length = finished_length_sum_ / finished_episodes_;
   }
-  finished_return_sum_ = finished_cost_sum_ = 0.0;
+  finished_return_sum_ = finished_cost_sum_ = finished_length_sum_ = 0.0;
   finished_episodes_ = 0;
   return t;
 }
@@ -215,6 +217,7 @@ void OnPolicyRunner::save(torch::serialize::OutputArchive& archive) const {
   archive.write("episode_cost", doubles_tensor(episode_cost_));
   archive.write("discounted_return", doubles_tensor(discounted_return_));
   archive.write("finished", doubles_tensor({finished_return_sum_, finished_cost_sum_, static_cast<double>(finished_episodes_)}));
+  archive.write("finished_length", doubles_tensor({finished_length_sum_}));
 }
 
 void OnPolicyRunner::load(torch::serialize::InputArchive& archive) {
@@ -231,7 +234,7 @@ void OnPolicyRunner::load(torch::serialize::InputArchive& archive) {
   torch::Tensor env0;
   if (!archive.try_read("env0", env0)) {
     // A checkpoint without the episodes in progress: every environment starts a new one.
-    finished_return_sum_ = finished_cost_sum_ = 0.0;
+    finished_return_sum_ = finished_cost_sum_ = finished_length_sum_ = 0.0;
     finished_episodes_ = 0;
     reset_episodes();
     return;
@@ -260,6 +263,13 @@ void OnPolicyRunner::load(torch::serialize::InputArchive& archive) {
   finished_return_sum_ = f[0];
   finished_cost_sum_ = f[1];
   finished_episodes_ = count_from_double(f[2], "checkpoint: the finished episodes");
+  // An older checkpoint does not record the finished episodes' lengths: their mean is unknown (NaN).
+  torch::Tensor length;
+  if (archive.try_read("finished_length", length)) {
+    finished_length_sum_ = doubles_from_tensor(length, 1, "checkpoint: the finished episodes' lengths").front();
+  } else {
+    finished_length_sum_ = finished_episodes_ > 0 ? std::nan("") : 0.0;
+  }
 }
 
 }  // namespace cdm::agents

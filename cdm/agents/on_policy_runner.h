@@ -70,10 +70,13 @@ class OnPolicyRunner {
   // Normalised observations [B, n] of raw ones, with the current statistics (identity when off).
   torch::Tensor normalize_obs(const torch::Tensor& raw) const;
 
-  // Mean return and cost of the training episodes finished since the last call (NaN if none).
+  // The training episodes finished since the last call: their number and mean return, summed cost
+  // and length (NaN when none finished).
   struct TrainEpisodes {
     double mean_return;
     double mean_cost;
+    double mean_length;
+    int count;
   };
   TrainEpisodes take_train_episodes();
   void finish_iteration() { ++iteration_; }
@@ -109,7 +112,7 @@ class OnPolicyRunner {
   data::RunningNormalizer obs_norm_, return_norm_;
   std::vector<double> obs_;             // [N·n] raw current observations
   std::vector<double> episode_return_, episode_cost_, discounted_return_;
-  double finished_return_sum_ = 0.0, finished_cost_sum_ = 0.0;
+  double finished_return_sum_ = 0.0, finished_cost_sum_ = 0.0, finished_length_sum_ = 0.0;
   int finished_episodes_ = 0;
   int64_t env_steps_ = 0, iteration_ = 0;
 };

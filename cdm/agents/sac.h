@@ -20,7 +20,7 @@ namespace cdm::agents {
 class SacDirectGradients;
 
 // Hyper-parameters of the SAC learner (config section `sac`); defaults from the paper
-// (Section 7.1.3) and the common SAC settings (BASELINES.md).
+// (Section 7.1.3) and the common SAC settings (Haarnoja et al. 2018; docs/algorithms.md).
 // Fields are documented once, in visit() (`cdm config --markdown`).
 struct SacConfig : config::Section {
   int hidden_width = 256;

@@ -31,7 +31,9 @@
 
 namespace cdm::models {
 
-// Defaults: the published MBPO/PETS model (BASELINES.md): 7 members, 5 elites, 4 × 200 SiLU.
+// Defaults: the published MBPO/PETS model (jannerm/mbpo mbpo/models/constructor.py; mbrl-lib
+// dynamics_model/gaussian_mlp_ensemble.yaml): 7 members, 5 elites, 4 × 200 SiLU. The log-variance
+// bounds are learned as in jannerm/mbpo (bnn.py); mbrl-lib fixes them (learn_logvar_bounds: false).
 // Fields are documented once, in visit() (`cdm config --markdown`).
 struct ProbabilisticEnsembleConfig : config::Section {
   int members = 7;

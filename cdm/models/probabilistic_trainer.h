@@ -19,7 +19,9 @@
 
 namespace cdm::models {
 
-// Defaults: mbrl-lib's MBPO model training (BASELINES.md).
+// Defaults: mbrl-lib's MBPO model training (mbrl/examples/conf/overrides/mbpo_halfcheetah.yaml:
+// model_lr 0.001, model_wd 0.00001, model_batch_size 256, validation_ratio 0.2, patience 5;
+// mbrl/models/model_trainer.py: improvement_threshold 0.01).
 // Fields are documented once, in visit() (`cdm config --markdown`).
 struct ModelTrainingConfig : config::Section {
   double lr = 1e-3;

@@ -58,7 +58,12 @@ TEST(OnPolicyRunner, CollectsBatchedRolloutsWithTruncationsApartFromTerminations
   const auto episodes = runner.take_train_episodes();
   EXPECT_LT(episodes.mean_return, -100.0);
   EXPECT_EQ(episodes.mean_cost, 0.0);  // no env.cost
-  EXPECT_TRUE(std::isnan(runner.take_train_episodes().mean_return));  // taken
+  EXPECT_EQ(episodes.count, 2);
+  EXPECT_EQ(episodes.mean_length, 200.0);
+  const auto taken = runner.take_train_episodes();
+  EXPECT_TRUE(std::isnan(taken.mean_return));
+  EXPECT_TRUE(std::isnan(taken.mean_length));
+  EXPECT_EQ(taken.count, 0);
 }
 
 TEST(OnPolicyRunner, StopsAtTheRunsStepsAndMarksTerminations) {

@@ -61,20 +61,29 @@ TEST(CemPlanner, AnOptimumOutsideTheBoxEndsAtItsEdge) {
 
 TEST(CemPlanner, WarmStartsFromTheShiftedSolution) {
   torch::manual_seed(3);
-  // With α close to 1 the mean barely moves in one round: the plan is the warm start's first step.
-  CemPlanner planner(cem(3, 50, 1, 0.999999), {-1.0}, {1.0}, torch::kCPU);
   CemPlanner solver(cem(3, 400, 15), {-1.0}, {1.0}, torch::kCPU);
   const auto target = torch::tensor({0.6f, -0.4f, 0.2f}).view({3, 1});
   auto quadratic = [&](const torch::Tensor& seq) { return -(seq - target).square().sum({1, 2}); };
-  // After reset the plan starts at the box's centre.
-  EXPECT_NEAR(planner.plan(quadratic)[0].item<double>(), 0.0, 1e-3);
-  solver.plan(quadratic);
-  const auto second = solver.plan([](const torch::Tensor& seq) { return torch::zeros({seq.size(0)}); });
-  // The second plan of the solver began from (−0.4, 0.2, 0) and, with a flat objective, its mean
-  // moved only by the elites' noise.
-  EXPECT_NEAR(second[0].item<double>(), -0.4, 0.25);
-  solver.reset();
-  EXPECT_NEAR(planner.plan(quadratic)[0].item<double>(), 0.0, 1e-3);
+  // After construction the warm start is the box's centre.
+  EXPECT_TRUE(torch::equal(solver.warm_start(), torch::zeros({3, 1})));
+  EXPECT_NEAR(solver.plan(quadratic)[0].item<double>(), 0.6, 0.05);
+  // The next warm start is the solution shifted by one step, the last step at the centre.
+  const auto solution = solver.last_solution();
+  EXPECT_TRUE(torch::allclose(solution, target, 0, 0.05)) << solution;
+  EXPECT_TRUE(torch::equal(solver.warm_start().slice(0, 0, 2), solution.slice(0, 1, 3)));
+  EXPECT_EQ(solver.warm_start()[2][0].item<float>(), 0.0f);
+  // A planner whose mean barely moves in its one round (α close to 1) plans the warm start's first
+  // step: the second plan begins from (−0.4, 0.2, 0), not from the centre.
+  CemPlanner follower(cem(3, 50, 1, 0.999999), {-1.0}, {1.0}, torch::kCPU);
+  follower.set_warm_start(solver.warm_start());
+  auto flat = [](const torch::Tensor& seq) { return torch::zeros({seq.size(0)}); };
+  EXPECT_NEAR(follower.plan(flat)[0].item<double>(), -0.4, 0.05);
+  // That plan's own shift: (0.2, 0, 0).
+  EXPECT_NEAR(follower.warm_start()[0][0].item<double>(), 0.2, 0.05);
+  // reset() forgets it: the next plan starts at the centre again.
+  follower.reset();
+  EXPECT_TRUE(torch::equal(follower.warm_start(), torch::zeros({3, 1})));
+  EXPECT_NEAR(follower.plan(flat)[0].item<double>(), 0.0, 1e-3);
 }
 
 TEST(CemPlanner, ANanValueNeverMakesAnElite) {

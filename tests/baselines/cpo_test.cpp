@@ -1,7 +1,10 @@
 // CPO: the conjugate-gradient solver against a direct solve, the analytic step against the
-// geometric solution of the quadratic problem with a linear constraint, and its config errors.
+// geometric solution of the quadratic problem with a linear constraint, the episode-cost estimate
+// (also over lockstep rollouts in which no episode ends), the line search's acceptance test, and
+// its config errors.
 
 #include <cmath>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -108,4 +111,102 @@ TEST(Cpo, NeedsTheEnvironmentsCost) {
   c.env.cost = false;
   const auto msg = test::error_of([&] { experiments::make_algorithm("cpo", c, torch::kCPU); });
   EXPECT_THAT(msg, HasSubstr("env.cost"));
+}
+
+TEST(CpoCost, TheFinishedEpisodesGiveTheEstimate) {
+  const auto e = estimate_episode_cost(3, 40.0, 1000.0, {}, 0.01, 1000, 128);
+  EXPECT_EQ(e.cost, 40.0);
+  EXPECT_EQ(e.length, 1000.0);
+  // They replace an older estimate.
+  const auto f = estimate_episode_cost(1, 12.0, 180.0, {40.0, 1000.0}, 0.5, 1000, 128);
+  EXPECT_EQ(f.cost, 12.0);
+  EXPECT_EQ(f.length, 180.0);
+}
+
+TEST(CpoCost, WithoutAFinishedEpisodeTheLastEstimateStands) {
+  const double nan = std::nan("");
+  const auto e = estimate_episode_cost(0, nan, nan, {40.0, 1000.0}, 0.9, 1000, 128);
+  EXPECT_EQ(e.cost, 40.0);
+  EXPECT_EQ(e.length, 1000.0);
+  // Finished episodes of unknown length (an older checkpoint's) do not count.
+  const auto f = estimate_episode_cost(2, 30.0, nan, {40.0, 1000.0}, 0.9, 1000, 128);
+  EXPECT_EQ(f.cost, 40.0);
+}
+
+TEST(CpoCost, BeforeAnyEpisodeFinishedAWholeEpisodeIsExtrapolated) {
+  const double nan = std::nan("");
+  // 128 steps per environment of a 1000-step task: the estimate is a whole episode's, not 128 steps'.
+  const auto e = estimate_episode_cost(0, nan, nan, {}, 0.025, 1000, 128);
+  EXPECT_DOUBLE_EQ(e.cost, 25.0);
+  EXPECT_EQ(e.length, 1000.0);
+  // Without a time limit, the rollout's steps per environment.
+  const auto f = estimate_episode_cost(0, nan, nan, {}, 0.5, 0, 128);
+  EXPECT_DOUBLE_EQ(f.cost, 64.0);
+  EXPECT_EQ(f.length, 128.0);
+}
+
+TEST(CpoLineSearch, AnInfeasiblePolicyTakesAStepBackUnderTheBudgetThatCostsReward) {
+  // c = 10 > 0: the step lowers the cost surrogate and the reward; it must be accepted.
+  EXPECT_TRUE(cpo_accepts_step(0.005, 0.01, -0.3, -2.0, 10.0));
+  // ... but not when it raises the cost, leaves the trust region or is not finite.
+  EXPECT_FALSE(cpo_accepts_step(0.005, 0.01, 0.3, 0.1, 10.0));
+  EXPECT_FALSE(cpo_accepts_step(0.02, 0.01, -0.3, -2.0, 10.0));
+  EXPECT_FALSE(cpo_accepts_step(std::nan(""), 0.01, -0.3, -2.0, 10.0));
+  EXPECT_FALSE(cpo_accepts_step(0.005, 0.01, std::nan(""), -2.0, 10.0));
+  // On the budget (c = 0) the policy is not feasible either (OmniSafe: optim_case 1).
+  EXPECT_TRUE(cpo_accepts_step(0.005, 0.01, -0.3, 0.0, 0.0));
+}
+
+TEST(CpoLineSearch, AFeasiblePolicyNeedsARewardThatDoesNotDecreaseAndMaySpendItsSlack) {
+  // c = −5: up to 5 more cost per episode is allowed, a reward loss is not.
+  EXPECT_TRUE(cpo_accepts_step(0.005, 0.01, 0.1, 4.0, -5.0));
+  EXPECT_TRUE(cpo_accepts_step(0.005, 0.01, 0.0, 5.0, -5.0));
+  EXPECT_FALSE(cpo_accepts_step(0.005, 0.01, -0.1, -1.0, -5.0));
+  EXPECT_FALSE(cpo_accepts_step(0.005, 0.01, 0.1, 5.5, -5.0));
+}
+
+TEST(Cpo, ALockstepRolloutWithoutAFinishedEpisodeEstimatesWholeEpisodes) {
+  // Two environments of 1000-step episodes, 128 steps each per rollout, a threshold that nearly
+  // every step exceeds: no episode finishes in the first seven rollouts, and J_C must be about
+  // 1000 (a whole episode's cost), not 128 (the rollout's steps per environment).
+  auto c = test::tiny_config("pendulum", "cpo");
+  c.env.max_episode_steps = 1000;
+  c.env.cost_threshold = 1e-9;
+  c.steps = 2048;
+  auto& s = c.settings<CpoSettings>();
+  s.schedule.rollout_steps = 256;
+  s.schedule.num_envs = 2;
+  auto algo = experiments::make_algorithm("cpo", c, torch::kCPU);
+  for (int i = 0; i < 7; ++i) {
+    const auto stats = algo->iterate();
+    EXPECT_TRUE(std::isnan(stats.value("train_cost"))) << "iteration " << i;  // no finished episode
+    EXPECT_GT(stats.value("episode_cost"), 950.0) << "iteration " << i;
+    EXPECT_LE(stats.value("episode_cost"), 1000.0) << "iteration " << i;
+  }
+  // The eighth rollout ends both episodes: the estimate is their summed cost.
+  const auto stats = algo->iterate();
+  EXPECT_EQ(stats.value("episode_cost"), stats.value("train_cost"));
+  EXPECT_GT(stats.value("train_cost"), 950.0);
+}
+
+TEST(Cpo, TheEpisodeEstimateSurvivesACheckpoint) {
+  auto c = test::tiny_config("pendulum", "cpo");
+  c.env.max_episode_steps = 1000;
+  c.steps = 2048;
+  auto a = experiments::make_algorithm("cpo", c, torch::kCPU);
+  const double estimate = a->iterate().value("episode_cost");
+  EXPECT_TRUE(std::isfinite(estimate));
+  torch::serialize::OutputArchive out;
+  a->save(out);
+  std::ostringstream bytes;
+  out.save_to(bytes);
+  auto b = experiments::make_algorithm("cpo", c, torch::kCPU);
+  torch::serialize::InputArchive in;
+  std::istringstream read(bytes.str());
+  in.load_from(read);
+  b->load(in);
+  // The restored episodes go on unfinished through the next rollout: the estimate carried over stands.
+  const auto next = b->iterate();
+  EXPECT_TRUE(std::isnan(next.value("train_cost")));
+  EXPECT_EQ(next.value("episode_cost"), estimate);
 }

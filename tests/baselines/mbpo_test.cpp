@@ -18,37 +18,81 @@ using namespace cdm;
 using ::testing::HasSubstr;
 using test::error_of;
 
-TEST(Mbpo, RolloutLengthFollowsTheLinearSchedule) {
+TEST(Mbpo, RolloutLengthFollowsTheLinearScheduleOfTheEpochsAfterTheWarmUp) {
+  // jannerm/mbpo's Hopper schedule [20, 150, 1, 15] after 5,000 exploration steps.
   baselines::MbpoSchedule s;
+  s.warmup_steps = 5000;
   s.epoch_steps = 1000;
   s.rollout_min_length = 1;
   s.rollout_max_length = 15;
   s.rollout_min_epoch = 20;
-  s.rollout_max_epoch = 100;
+  s.rollout_max_epoch = 150;
   EXPECT_EQ(baselines::mbpo_rollout_length(s, 0), 1);
-  EXPECT_EQ(baselines::mbpo_rollout_length(s, 20999), 1);
-  EXPECT_EQ(baselines::mbpo_rollout_length(s, 60000), 8);  // 1 + 40/80 · 14
-  EXPECT_EQ(baselines::mbpo_rollout_length(s, 100000), 15);
+  EXPECT_EQ(baselines::mbpo_rollout_length(s, 4999), 1);
+  EXPECT_EQ(baselines::mbpo_rollout_length(s, 25999), 1);    // epoch 20
+  EXPECT_EQ(baselines::mbpo_rollout_length(s, 39000), 2);    // epoch 34: 1 + 14/130 · 14 = 2.51
+  EXPECT_EQ(baselines::mbpo_rollout_length(s, 90000), 8);    // epoch 85: 1 + 65/130 · 14
+  EXPECT_EQ(baselines::mbpo_rollout_length(s, 150000), 14);  // epoch 145: 1 + 125/130 · 14 = 14.46
+  EXPECT_EQ(baselines::mbpo_rollout_length(s, 155000), 15);  // epoch 150
   EXPECT_EQ(baselines::mbpo_rollout_length(s, 500000), 15);
 }
 
-TEST(Mbpo, PublishedPresetIsTheDefaultAndTheEfficientOneIsSmaller) {
+TEST(Mbpo, AGrowingScheduleLengthensTheRolloutsEpochByEpochAfterTheWarmUp) {
+  // Warm-up 300 steps, epochs of 100 steps, k from 1 at epoch 0 to 3 at epoch 2.
+  auto config = test::tiny_config("pendulum", "mbpo");
+  auto& s = config.settings<baselines::MbpoSettings>().schedule;
+  s.epoch_steps = 100;
+  s.rollout_min_epoch = 0;
+  s.rollout_max_epoch = 2;
+  s.rollout_min_length = 1;
+  s.rollout_max_length = 3;
+  config.steps = 700;
+  auto mbpo = baselines::Mbpo(config, torch::kCPU);
+  for (int i = 0; i < 3; ++i) mbpo.iterate();  // the warm-up
+  std::vector<double> lengths;
+  for (int i = 0; i < 4; ++i) {
+    const auto stats = mbpo.iterate();
+    lengths.push_back(stats.value("rollout_length"));
+    // Each training rolls 100 start states k steps (Pendulum never terminates); the buffer keeps one
+    // epoch (one training) of them.
+    EXPECT_EQ(stats.value("model_rows"), 100.0 * lengths.back()) << "iteration " << i + 4;
+  }
+  EXPECT_EQ(lengths, (std::vector<double>{1, 2, 3, 3}));
+}
+
+TEST(Mbpo, TheSettingsDefaultToThePublishedScheduleAndTheDefaultPresetIsSmaller) {
+  // Without a preset, MBPO's schedule is the published one (the paper preset; its values against
+  // jannerm/mbpo are checked in tests/experiments/presets_test.cpp).
+  const auto defaults = experiments::make_run_config("mbpo").settings<baselines::MbpoSettings>();
   auto paper = experiments::make_run_config("mbpo");
   experiments::apply_preset(paper, "paper", "pendulum");
   const auto& p = paper.settings<baselines::MbpoSettings>();
-  EXPECT_EQ(p.schedule.rollout_batch, 100000);
-  EXPECT_EQ(p.schedule.updates_per_step, 20);
-  EXPECT_EQ(p.schedule.warmup_steps, 5000);
-  EXPECT_EQ(p.model.members, 7);
-  EXPECT_EQ(p.model.elites, 5);
-  EXPECT_EQ(p.model.layers, 4);
-  EXPECT_DOUBLE_EQ(p.schedule.real_ratio, 0.05);
-  auto cheetah = experiments::make_run_config("mbpo");
-  experiments::apply_preset(cheetah, "paper", "half_cheetah");
-  EXPECT_EQ(cheetah.settings<baselines::MbpoSettings>().schedule.updates_per_step, 40);
+  const auto& d = defaults.schedule;
+  EXPECT_EQ(d.warmup_steps, p.schedule.warmup_steps);
+  EXPECT_EQ(d.iteration_steps, p.schedule.iteration_steps);
+  EXPECT_EQ(d.updates_per_step, p.schedule.updates_per_step);
+  EXPECT_EQ(d.rollout_batch, p.schedule.rollout_batch);
+  EXPECT_EQ(d.rollout_min_length, p.schedule.rollout_min_length);
+  EXPECT_EQ(d.rollout_max_length, p.schedule.rollout_max_length);
+  EXPECT_EQ(d.rollout_min_epoch, p.schedule.rollout_min_epoch);
+  EXPECT_EQ(d.rollout_max_epoch, p.schedule.rollout_max_epoch);
+  EXPECT_EQ(d.epoch_steps, p.schedule.epoch_steps);
+  EXPECT_EQ(d.model_retain_epochs, p.schedule.model_retain_epochs);
+  EXPECT_DOUBLE_EQ(d.real_ratio, p.schedule.real_ratio);
+  EXPECT_EQ(defaults.model.members, p.model.members);
+  EXPECT_EQ(defaults.model.elites, p.model.elites);
+  EXPECT_EQ(defaults.model.layers, p.model.layers);
+  EXPECT_EQ(defaults.model.hidden, p.model.hidden);
+  EXPECT_EQ(defaults.sac.hidden_width, p.sac.hidden_width);
+  EXPECT_DOUBLE_EQ(defaults.sac.lr, p.sac.lr);
+  // The preset a run gets when it names none is `efficient`, sized down from the published one.
+  EXPECT_EQ(experiments::default_preset("mbpo"), "efficient");
   auto efficient = experiments::make_run_config("mbpo");
   experiments::apply_preset(efficient, "", "pendulum");
-  EXPECT_LT(efficient.settings<baselines::MbpoSettings>().schedule.rollout_batch, p.schedule.rollout_batch);
+  const auto& e = efficient.settings<baselines::MbpoSettings>();
+  EXPECT_LT(e.schedule.rollout_batch, p.schedule.rollout_batch);
+  EXPECT_LT(e.schedule.updates_per_step, p.schedule.updates_per_step);
+  EXPECT_LT(e.schedule.warmup_steps, p.schedule.warmup_steps);
 }
 
 TEST(Mbpo, ConfigErrorsNameTheKey) {

@@ -254,7 +254,7 @@ TEST(Cli, AlgorithmsAreChosenByNameAndOwnTheirSettings) {
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("use 'eval.episodes'"));
   r = cdm::testing::run_cli({"config", "--algo", "sac", "--preset", "fast"});
-  EXPECT_THAT(r.err, HasSubstr("unknown preset 'fast' for algorithm 'sac'; valid presets: efficient, paper"));
+  EXPECT_THAT(r.err, HasSubstr("unknown preset 'fast' for algorithm 'sac'; valid presets: cdm_schedule, efficient, paper"));
   EXPECT_FALSE(fs::exists(dir + "/config.yaml"));
 }
 

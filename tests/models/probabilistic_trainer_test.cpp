@@ -122,7 +122,27 @@ TEST(ProbabilisticTrainer, WithoutHoldOutTheTrainingRowsValidate) {
   const auto fit = trainer.fit(data, rng);
   EXPECT_EQ(fit.holdout.size(0), 0);
   EXPECT_EQ(fit.epochs, 2);
-  EXPECT_EQ(fit.val_mse.size(0), 3);
+  ASSERT_EQ(fit.val_mse.size(0), 3);
+  // The validation scores are the kept weights' errors on every training row, and the elites the
+  // two members of lowest score.
+  const auto on_training_rows = m->member_mse(data.obs, data.act, data.next_obs, data.reward);
+  EXPECT_TRUE(torch::allclose(fit.val_mse, on_training_rows, 1e-5, 1e-7)) << fit.val_mse << on_training_rows;
+  const auto order = std::get<1>(torch::sort(on_training_rows));
+  EXPECT_TRUE(torch::equal(std::get<0>(torch::sort(fit.elites)), std::get<0>(torch::sort(order.narrow(0, 0, 2)))));
+  EXPECT_TRUE(torch::equal(m->elites(), fit.elites));
+  // A fit with a hold-out scores other rows: its scores differ from the training rows' errors.
+  ModelTrainingConfig h = c;
+  h.holdout_ratio = 0.25;
+  ProbabilisticEnsemble m2(1, 1, false, small(3, 2));
+  ProbabilisticTrainer held(m2, h);
+  const auto fit2 = held.fit(data, rng);
+  EXPECT_EQ(fit2.holdout.size(0), 50);
+  const auto all_rows = m2->member_mse(data.obs, data.act, data.next_obs, data.reward);
+  const auto held_rows = m2->member_mse(data.obs.index_select(0, fit2.holdout), data.act.index_select(0, fit2.holdout),
+                                        data.next_obs.index_select(0, fit2.holdout),
+                                        data.reward.index_select(0, fit2.holdout));
+  EXPECT_TRUE(torch::allclose(fit2.val_mse, held_rows, 1e-5, 1e-7));
+  EXPECT_FALSE(torch::allclose(fit2.val_mse, all_rows, 1e-5, 1e-7));
 }
 
 TEST(RandomPermutation, IsAPermutation) {

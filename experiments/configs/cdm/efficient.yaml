@@ -1,6 +1,7 @@
-# The default preset, scheduled as MBPO schedules it (BASELINES.md): the model and the metric are
-# trained every fixed number of env steps, and SAC updates after every env step learn from model
-# rollouts mixed with real data; the paper's networks (Section 7.1.3) and contraction settings.
+# The default preset, scheduled as MBPO schedules it (jannerm/mbpo; docs/algorithms.md): the
+# model and the metric are trained every fixed number of env steps, and SAC updates after every env
+# step learn from model rollouts mixed with real data; the paper's networks (Section 7.1.3) and
+# contraction settings.
 # One SAC update per env step, with the closed-loop stability term on every fourth, keeps a
 # 15,000-step Pendulum run within 10 minutes on two cores (MBPO runs 10-40 per step).
 schedule:

@@ -6,7 +6,8 @@
 # instead of 20), model fits capped at 25 epochs. Measured (README): 10,000 Pendulum steps end at
 # −166.6, −140.1, −173.4 (seeds 0–2, 757–835 s each); with 10 updates per env step seed 0 reached
 # −119.6 after 7,000 steps at twice the SAC cost.
-# The published model: 7 members, 5 elites, 4 × 200 SiLU.
+# The published model of jannerm/mbpo (mbpo/models/constructor.py, bnn.py): 7 members, 5 elites,
+# 4 × 200 SiLU, log-variance bounds learned.
 schedule:
   warmup_steps: 1000
   iteration_steps: 250
@@ -20,3 +21,5 @@ model_train:
 eval:
   every: 1
   episodes: 10
+model:
+  learn_logvar_bounds: true

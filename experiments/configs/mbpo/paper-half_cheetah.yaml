@@ -1,4 +1,7 @@
-# HalfCheetah (jannerm/mbpo static config; mbrl-lib overrides/mbpo_halfcheetah.yaml): 40 SAC updates
-# per env step in the original (mbrl-lib: 10), SAC networks 2 × 512 in mbrl-lib; 1,000-step episodes.
+# HalfCheetah (jannerm/mbpo examples/config/halfcheetah/0.py): 40 SAC updates per env step
+# (n_train_repeat 40) and SAC's target entropy −3 (target_entropy -3, not −dim(u) = −6).
 schedule:
   updates_per_step: 40
+sac:
+  target_entropy_auto: false
+  target_entropy: -3

@@ -1,4 +1,5 @@
-# HalfCheetah: the published 5,000 random start steps for MuJoCo (BASELINES.md), an evaluation of 10
+# HalfCheetah: the published 5,000 random start steps for MuJoCo (softlearning's
+# n_initial_exploration_steps, as in jannerm/mbpo examples/development/variants.py), an evaluation of 10
 # episodes every 5,000 env steps.
 schedule:
   warmup_steps: 5000

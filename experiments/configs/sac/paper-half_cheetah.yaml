@@ -1,3 +1,3 @@
-# 1000-step episodes: 10 episodes per iteration.
+# 1000-step episodes: an evaluation every 10 episodes (10,000 env steps).
 schedule:
   iteration_steps: 10000

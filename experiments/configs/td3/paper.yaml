@@ -1,5 +1,6 @@
-# TD3 as published (Fujimoto et al. 2018; sfujim/TD3 main.py, BASELINES.md): 25,000 random start steps,
-# one update per env step, an evaluation of 10 episodes every 5,000 env steps.
+# TD3 as published (Fujimoto et al. 2018; sfujim/TD3 main.py: start_timesteps 25e3, eval_freq 5e3,
+# one train call per env step): 25,000 random start steps, one update per env step, an evaluation of
+# 10 episodes every 5,000 env steps.
 schedule:
   warmup_steps: 25000
   iteration_steps: 5000
