@@ -43,12 +43,16 @@ test-slow: build
 # PyTorch-Python peer (a measuring aid outside the project) joins the table when its script and
 # python3-torch are present; it runs at its fastest here, as the benchmarks do: one BLAS thread
 # and jemalloc without decay purging.
+# VECTOR_PATH=avx2 (or baseline) forces that path of the hand-written loops (CDM_VECTOR_PATH,
+# cdm/nn/vector_path.h) and writes latest-avx2.{json,md} beside latest.{json,md}.
 RESULTS ?= bench/results
 PEER ?= ../shared/peers/torch_py_updates.py
 BENCH_ARGS ?=
+VECTOR_PATH ?=
+BENCH_OUT = $(RESULTS)/latest$(if $(VECTOR_PATH),-$(VECTOR_PATH),)
 bench: build
 	@mkdir -p $(RESULTS)
-	$(BUILD)/bin/cdm_bench --benchmark_out=$(RESULTS)/latest.json --benchmark_out_format=json $(BENCH_ARGS)
+	CDM_VECTOR_PATH=$(VECTOR_PATH) $(BUILD)/bin/cdm_bench --benchmark_out=$(BENCH_OUT).json --benchmark_out_format=json $(BENCH_ARGS)
 	@rm -f $(RESULTS)/peer.txt
 	@if [ -f $(PEER) ] && /usr/bin/python3 -c 'import torch' 2>/dev/null; then \
 	  echo "peer: $(PEER) 17 6, 3 1"; \
@@ -58,9 +62,9 @@ bench: build
 	    /usr/bin/python3 $(PEER) $$sizes >> $(RESULTS)/peer.txt || exit 1; \
 	  done; \
 	fi
-	$(CDM) bench-report --results $(RESULTS)/latest.json \
-	  $$([ -f $(RESULTS)/peer.txt ] && echo --peer $(RESULTS)/peer.txt) --out $(RESULTS)/latest.md
-	@cat $(RESULTS)/latest.md
+	$(CDM) bench-report --results $(BENCH_OUT).json \
+	  $$([ -f $(RESULTS)/peer.txt ] && echo --peer $(RESULTS)/peer.txt) --out $(BENCH_OUT).md
+	@cat $(BENCH_OUT).md
 
 # The sanitizer build (clang, AddressSanitizer + UndefinedBehaviorSanitizer, libFuzzer's coverage
 # hooks) in build-asan/: `make test-asan` runs the fast suite in it (without the install and bench

@@ -10,6 +10,7 @@
 #include "cdm/core/device.h"
 #include "cdm/core/logging.h"
 #include "cdm/nn/gemm.h"
+#include "cdm/nn/vector_path.h"
 #include "experiments/runtime.h"
 
 int main(int argc, char** argv) {
@@ -21,12 +22,16 @@ int main(int argc, char** argv) {
   try {
     cdm::bench::select_device_from_args(argc, argv);
     cdm::nn::check_gemm_environment();
+    cdm::nn::check_vector_environment();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
   }
   benchmark::AddCustomContext("device", cdm::bench::device_spec());
   benchmark::AddCustomContext("gemm", cdm::nn::to_string(cdm::nn::gemm_backend()));
+  benchmark::AddCustomContext("cpu_model", cdm::nn::cpu_model());
+  benchmark::AddCustomContext("cpu_extensions", cdm::nn::cpu_vector_extensions());
+  benchmark::AddCustomContext("vector_path", cdm::nn::to_string(cdm::nn::vector_path()));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -189,6 +189,8 @@ std::string bench_report_markdown(const nlohmann::json& results, const std::vect
   }
 
   std::string md;
+  md += fmt::format("CPU: {}; vector extensions: {}; vector path taken: {}.\n\n", context_value(ctx, "cpu_model"),
+                    context_value(ctx, "cpu_extensions"), context_value(ctx, "vector_path"));
   md += fmt::format(
       "Machine: {} CPU(s) at {} MHz, load average {}; {}; allocator: {}; BLAS kernel: {}; layers' GEMM: {}.\n\n",
       context_value(ctx, "num_cpus"), context_value(ctx, "mhz_per_cpu"), context_value(ctx, "load_avg"),

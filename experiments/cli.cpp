@@ -11,6 +11,7 @@
 #include "cdm/core/logging.h"
 #include "cdm/core/version.h"
 #include "cdm/nn/gemm.h"
+#include "cdm/nn/vector_path.h"
 #include "experiments/commands/commands.h"
 #include "experiments/version_info.h"
 
@@ -57,6 +58,7 @@ int cdm_main(int argc, const char* const* argv, std::ostream& out, std::ostream&
 
   try {
     nn::check_gemm_environment();
+    nn::check_vector_environment();
     init_logging(log_level);
     return action ? action(out) : 0;
   } catch (const InterruptedError& e) {

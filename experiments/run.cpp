@@ -28,6 +28,7 @@
 #include "cdm/core/stop_signals.h"
 #include "cdm/core/version.h"
 #include "cdm/nn/gemm.h"
+#include "cdm/nn/vector_path.h"
 #include "experiments/algorithms.h"
 #include "experiments/metrics_file.h"
 #include "experiments/presets.h"
@@ -232,8 +233,11 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
 
     spdlog::info("training {} on {} for {} env steps (seed {}, device {}, {} thread(s)) into {}", config.algo,
                  config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
-    spdlog::info("allocator: {}; BLAS kernel: {}", runtime_settings().allocator,
-                 runtime_settings().blas_kernel.empty() ? "not OpenBLAS" : runtime_settings().blas_kernel);
+    spdlog::info("allocator: {}; BLAS kernel: {}; layers' GEMM: {}; CPU: {} ({}), vector path {}",
+                 runtime_settings().allocator,
+                 runtime_settings().blas_kernel.empty() ? "not OpenBLAS" : runtime_settings().blas_kernel,
+                 nn::to_string(nn::gemm_backend()), nn::cpu_model(), nn::cpu_vector_extensions(),
+                 nn::to_string(nn::vector_path()));
     StopSignals signals(true, kExitInterrupted, "\nerror: interrupted again; the last checkpoint is intact\n");
     int evaluations = 0;
     bool evaluated_last = false;
@@ -340,7 +344,10 @@ void SummaryFile::write(const agents::RunConfig& config, const torch::Device& de
   j["threads"] = config.threads;
   j["runtime"] = {{"allocator", runtime_settings().allocator},
                   {"blas_kernel", runtime_settings().blas_kernel},
-                  {"gemm", nn::to_string(nn::gemm_backend())}};
+                  {"gemm", nn::to_string(nn::gemm_backend())},
+                  {"cpu", nn::cpu_model()},
+                  {"cpu_extensions", nn::cpu_vector_extensions()},
+                  {"vector_path", nn::to_string(nn::vector_path())}};
   j["versions"] = {{"cdm", CDM_VERSION}, {"libtorch", torch_version()}, {"full", version_string()}};
   write_text_atomic(path, j.dump(2) + "\n");
 }

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "cdm/core/error.h"
+#include "cdm/nn/vector_path.h"
 
 namespace cdm::nn {
 namespace {
@@ -51,10 +52,6 @@ __attribute__((target("avx2,fma"))) void adam_avx2(float* __restrict p, const fl
   }
   adam_scalar(p + i, g + i, m + i, v + i, n - i, k);
 }
-bool cpu_has_avx2() {
-  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
-}
 #endif
 
 }  // namespace
@@ -90,7 +87,8 @@ void Adam::step() {
       float* mp = m.data_ptr<float>();
       float* vp = v.data_ptr<float>();
 #ifdef CDM_ADAM_AVX2
-      if (cpu_has_avx2()) {
+      // The AVX2 kernel serves the AVX-512 path too (the update is bound by memory, not lanes).
+      if (vector_path() != VectorPath::baseline) {
         adam_avx2(pp, gp, mp, vp, p.numel(), k);
         continue;
       }

@@ -2,8 +2,8 @@
 // Adam (Kingma & Ba 2015), the optimiser of every learner: torch::optim::Adam's update (bias
 // corrections, ε outside the square root, L2 weight decay added to the gradient, no AMSGrad) with
 // one step count for the group. Contiguous float32 CPU parameters are updated in one fused pass
-// each (AVX2 + FMA when the CPU has them); others with tensor ops. Values agree with
-// torch::optim::Adam within float rounding (tests/nn/adam_test.cpp).
+// each (AVX2 + FMA on the avx2 and avx512 vector paths, cdm/nn/vector_path.h); others with tensor
+// ops. Values agree with torch::optim::Adam within float rounding (tests/nn/adam_test.cpp).
 
 #include <cstdint>
 #include <string>

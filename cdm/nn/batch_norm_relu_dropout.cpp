@@ -7,6 +7,7 @@
 #include <mutex>
 
 #include "cdm/core/error.h"
+#include "cdm/nn/vector_path.h"
 
 namespace cdm::nn {
 namespace {
@@ -39,11 +40,8 @@ inline uint32_t dropout_bits(uint32_t index, uint64_t key) {
 }
 
 // Per member k: mean and inverse std over the B rows of the [B, W] block.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void batch_stats(const float* __restrict h, int64_t B,
-                                                                              int64_t W, float eps,
-                                                                              float* __restrict mean,
-                                                                              float* __restrict var,
-                                                                              float* __restrict invstd) {
+CDM_VECTOR_BODY void batch_stats_body(const float* __restrict h, int64_t B, int64_t W, float eps,
+                                      float* __restrict mean, float* __restrict var, float* __restrict invstd) {
   for (int64_t w = 0; w < W; ++w) mean[w] = 0.0f, var[w] = 0.0f;
   for (int64_t b = 0; b < B; ++b) {
     const float* __restrict row = h + b * W;
@@ -66,28 +64,42 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void batch_stats(co
 
 // y = relu(gamma * (h - mean) * invstd + beta) * keep * scale; element e of the block (index
 // first + e) is dropped when its 32 random bits fall below `drop_below` (= p · 2³²).
-__attribute__((target_clones("avx512f", "avx2", "default"))) void forward_block(
+//
+// Every loop body is branch-free: the hash is computed for every element (without dropout the
+// loop has no hash at all) and each select picks between plain values, the arithmetic done on
+// both sides. A select whose arm multiplies (`z > 0 ? z * keep : 0`) is control flow that only
+// AVX-512's masked operations vectorise (GCC will not speculate a floating-point operation that
+// may trap); written this way the AVX2 copy vectorises the same loops with 8 lanes. The values
+// are the same: (z > 0 ? z : 0) · keep is z · keep or +0 for a finite keep.
+CDM_VECTOR_BODY void forward_block_body(
     const float* __restrict h, const float* __restrict mean, const float* __restrict invstd,
     const float* __restrict gamma, const float* __restrict beta, uint64_t key, uint32_t first, uint64_t drop_below,
     float scale, int64_t B, int64_t W, float* __restrict y) {
   const uint32_t threshold = static_cast<uint32_t>(drop_below > 0xFFFFFFFFull ? 0xFFFFFFFFull : drop_below);
-  const bool drop = drop_below > 0;
+  const uint32_t width = static_cast<uint32_t>(W);
   for (int64_t b = 0; b < B; ++b) {
-    const float* row = h + b * W;
-    float* out = y + b * W;
-    const uint32_t row_first = first + static_cast<uint32_t>(b * W);
-    for (int64_t w = 0; w < W; ++w) {
-      const float z = gamma[w] * (row[w] - mean[w]) * invstd[w] + beta[w];
-      const bool kept = !drop || dropout_bits(row_first + static_cast<uint32_t>(w), key) >= threshold;
-      const float keep = kept ? scale : 0.0f;
-      out[w] = z > 0.0f ? z * keep : 0.0f;
+    const float* __restrict row = h + b * W;
+    float* __restrict out = y + b * W;
+    const uint32_t row_first = first + static_cast<uint32_t>(b) * width;
+    if (drop_below == 0) {
+      for (uint32_t w = 0; w < width; ++w) {
+        const float z = gamma[w] * (row[w] - mean[w]) * invstd[w] + beta[w];
+        out[w] = (z > 0.0f ? z : 0.0f) * scale;
+      }
+    } else {
+      for (uint32_t w = 0; w < width; ++w) {
+        const float z = gamma[w] * (row[w] - mean[w]) * invstd[w] + beta[w];
+        const float keep = dropout_bits(row_first + w, key) >= threshold ? scale : 0.0f;
+        out[w] = (z > 0.0f ? z : 0.0f) * keep;
+      }
     }
   }
 }
 
 // Gradients of one member: g' = grad_y * scale where y > 0; dbeta = Σ g', dgamma = Σ g' x̂,
-// dh = gamma * invstd / B * (B g' − dbeta − x̂ dgamma).
-__attribute__((target_clones("avx512f", "avx2", "default"))) void backward_block(
+// dh = gamma * invstd / B * (B g' − dbeta − x̂ dgamma). Branch-free as forward_block:
+// (y > 0 ? g : 0) · scale is g · scale or +0 for a finite scale.
+CDM_VECTOR_BODY void backward_block_body(
     const float* __restrict gy, const float* __restrict y, const float* __restrict h, const float* __restrict mean,
     const float* __restrict invstd, const float* __restrict gamma, float scale, int64_t B, int64_t W,
     float* __restrict dh, float* __restrict dgamma, float* __restrict dbeta) {
@@ -95,7 +107,8 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void backward_block
   for (int64_t b = 0; b < B; ++b) {
     const float *__restrict g = gy + b * W, *__restrict out = y + b * W, *__restrict row = h + b * W;
     for (int64_t w = 0; w < W; ++w) {
-      const float gz = out[w] > 0.0f ? g[w] * scale : 0.0f;
+      const float gw = g[w];
+      const float gz = (out[w] > 0.0f ? gw : 0.0f) * scale;
       dbeta[w] += gz;
       dgamma[w] += gz * (row[w] - mean[w]) * invstd[w];
     }
@@ -105,12 +118,29 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void backward_block
     const float *__restrict g = gy + b * W, *__restrict out = y + b * W, *__restrict row = h + b * W;
     float* __restrict d = dh + b * W;
     for (int64_t w = 0; w < W; ++w) {
-      const float gz = out[w] > 0.0f ? g[w] * scale : 0.0f;
+      const float gw = g[w];
+      const float gz = (out[w] > 0.0f ? gw : 0.0f) * scale;
       const float xhat = (row[w] - mean[w]) * invstd[w];
       d[w] = gamma[w] * invstd[w] * (gz - (dbeta[w] + xhat * dgamma[w]) * inv_b);
     }
   }
 }
+
+CDM_VECTOR_KERNEL(void, batch_stats,
+                  (const float* __restrict h, int64_t B, int64_t W, float eps, float* __restrict mean,
+                   float* __restrict var, float* __restrict invstd),
+                  (h, B, W, eps, mean, var, invstd))
+CDM_VECTOR_KERNEL(void, forward_block,
+                  (const float* __restrict h, const float* __restrict mean, const float* __restrict invstd,
+                   const float* __restrict gamma, const float* __restrict beta, uint64_t key, uint32_t first,
+                   uint64_t drop_below, float scale, int64_t B, int64_t W, float* __restrict y),
+                  (h, mean, invstd, gamma, beta, key, first, drop_below, scale, B, W, y))
+CDM_VECTOR_KERNEL(void, backward_block,
+                  (const float* __restrict gy, const float* __restrict y, const float* __restrict h,
+                   const float* __restrict mean, const float* __restrict invstd, const float* __restrict gamma,
+                   float scale, int64_t B, int64_t W, float* __restrict dh, float* __restrict dgamma,
+                   float* __restrict dbeta),
+                  (gy, y, h, mean, invstd, gamma, scale, B, W, dh, dgamma, dbeta))
 
 class Node : public torch::autograd::Function<Node> {
  public:

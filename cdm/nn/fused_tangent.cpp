@@ -6,6 +6,7 @@
 #include "cdm/core/error.h"
 #include "cdm/nn/gemm.h"
 #include "cdm/nn/gradients.h"
+#include "cdm/nn/vector_path.h"
 
 namespace cdm::nn {
 namespace {
@@ -28,26 +29,22 @@ torch::Tensor stack_streams(const torch::Tensor& h, const torch::Tensor& dh) {
   return x;
 }
 
-// The loops, on restrict-qualified rows so that they vectorise (branch-free selects); not inlined,
-// where the restrict qualifiers could be lost, and compiled for AVX2 as well as the baseline (the
-// processor's is chosen when the library loads).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define CDM_ROW_LOOP __attribute__((noinline, target_clones("avx2", "default")))
-#else
-#define CDM_ROW_LOOP __attribute__((noinline))
-#endif
-CDM_ROW_LOOP void add_row(float* __restrict row, const float* __restrict bias, int64_t W) {
+// The loops, on restrict-qualified rows so that they vectorise (branch-free selects), each compiled
+// for every vector path (cdm/nn/vector_path.h); the path's copy is a function of its own, where the
+// restrict qualifiers hold.
+CDM_VECTOR_BODY void add_row_body(float* __restrict row, const float* __restrict bias, int64_t W) {
   for (int64_t j = 0; j < W; ++j) row[j] += bias[j];
 }
+CDM_VECTOR_KERNEL(void, add_row, (float* __restrict row, const float* __restrict bias, int64_t W), (row, bias, W))
 
 // A hidden layer's bias, affine map and ReLU on a primal row, the derivative's mask and scale on its
 // tangent row; the factor applied to the tangent (the gate) kept for the backward pass. ReLU lets NaN
 // through, and so does the gate (as torch::relu and threshold_backward); the tangent is multiplied
 // by the gate, not selected, so a NaN tangent stays NaN where the unit is off.
 template <bool kKeepGate>
-CDM_ROW_LOOP void activate_row(float* __restrict primal, float* __restrict tangent, float* __restrict gate,
-                  const float* __restrict bias, const float* __restrict scale, const float* __restrict shift,
-                  int64_t W) {
+CDM_VECTOR_BODY void activate_row_impl(float* __restrict primal, float* __restrict tangent, float* __restrict gate,
+                                       const float* __restrict bias, const float* __restrict scale,
+                                       const float* __restrict shift, int64_t W) {
   for (int64_t j = 0; j < W; ++j) {
     const float s = (primal[j] + bias[j]) * scale[j] + shift[j];
     const bool off = s <= 0.0f;
@@ -57,14 +54,48 @@ CDM_ROW_LOOP void activate_row(float* __restrict primal, float* __restrict tange
     if constexpr (kKeepGate) gate[j] = g;
   }
 }
+CDM_VECTOR_BODY void activate_row_keep_body(float* __restrict primal, float* __restrict tangent,
+                                            float* __restrict gate, const float* __restrict bias,
+                                            const float* __restrict scale, const float* __restrict shift,
+                                            int64_t W) {
+  activate_row_impl<true>(primal, tangent, gate, bias, scale, shift, W);
+}
+CDM_VECTOR_BODY void activate_row_drop_body(float* __restrict primal, float* __restrict tangent,
+                                            float* __restrict gate, const float* __restrict bias,
+                                            const float* __restrict scale, const float* __restrict shift,
+                                            int64_t W) {
+  activate_row_impl<false>(primal, tangent, gate, bias, scale, shift, W);
+}
+CDM_VECTOR_KERNEL(void, activate_row_keep,
+                  (float* __restrict primal, float* __restrict tangent, float* __restrict gate,
+                   const float* __restrict bias, const float* __restrict scale, const float* __restrict shift,
+                   int64_t W),
+                  (primal, tangent, gate, bias, scale, shift, W))
+CDM_VECTOR_KERNEL(void, activate_row_drop,
+                  (float* __restrict primal, float* __restrict tangent, float* __restrict gate,
+                   const float* __restrict bias, const float* __restrict scale, const float* __restrict shift,
+                   int64_t W),
+                  (primal, tangent, gate, bias, scale, shift, W))
+template <bool kKeepGate>
+void activate_row(float* primal, float* tangent, float* gate, const float* bias, const float* scale,
+                  const float* shift, int64_t W) {
+  if constexpr (kKeepGate) {
+    activate_row_keep(primal, tangent, gate, bias, scale, shift, W);
+  } else {
+    activate_row_drop(primal, tangent, gate, bias, scale, shift, W);
+  }
+}
 
-CDM_ROW_LOOP void gate_rows(float* __restrict primal, float* __restrict tangent, const float* __restrict gate,
-                            int64_t W) {
+CDM_VECTOR_BODY void gate_rows_body(float* __restrict primal, float* __restrict tangent, const float* __restrict gate,
+                                    int64_t W) {
   for (int64_t j = 0; j < W; ++j) {
     primal[j] *= gate[j];
     tangent[j] *= gate[j];
   }
 }
+CDM_VECTOR_KERNEL(void, gate_rows, (float* __restrict primal, float* __restrict tangent, const float* __restrict gate,
+                                    int64_t W),
+                  (primal, tangent, gate, W))
 
 struct Pass {
   torch::Tensor y, dy;               // [K, B, out]

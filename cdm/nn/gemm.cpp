@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "cdm/core/error.h"
+#include "cdm/nn/vector_path.h"
 
 #ifdef CDM_WITH_ONEDNN
 #include <oneapi/dnnl/dnnl.h>
@@ -137,9 +138,10 @@ class ProductFunction : public torch::autograd::Function<ProductFunction> {
 };
 
 // relu in place, NaN kept (as torch::relu).
-__attribute__((target_clones("avx512f", "avx2", "default"))) void relu_in_place(float* __restrict x, int64_t n) {
+CDM_VECTOR_BODY void relu_in_place_body(float* __restrict x, int64_t n) {
   for (int64_t i = 0; i < n; ++i) x[i] = x[i] < 0.0f ? 0.0f : x[i];
 }
+CDM_VECTOR_KERNEL(void, relu_in_place, (float* __restrict x, int64_t n), (x, n))
 
 // bias + a · b as one node, relu(bias + a · b) when `relu`: the result starts as the broadcast
 // bias, sgemm accumulates into it and the ReLU is applied in place; its backward masks the incoming

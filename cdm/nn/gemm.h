@@ -1,10 +1,12 @@
 #pragma once
 // The matrix products of every network layer. On the CPU in float32 they run on oneDNN's sgemm,
-// which picks its kernels for the processor it finds (AVX-512 where there is one) and is twice as
-// fast as OpenBLAS's on the ensemble's shapes where OpenBLAS is held to its AVX2 kernels (README,
-// Performance); elsewhere (CUDA, float64, a build without oneDNN, CDM_GEMM=libtorch)
-// they are LibTorch's bmm / baddbmm / linear. All are differentiable to any order: the backward
-// passes are products of the same kind.
+// which picks its kernels for the processor it finds (AVX-512 where there is one). The rule, by
+// measurement on both CPU kinds of the development machines (docs/performance.md): on an Intel
+// Xeon with AVX-512 oneDNN is twice as fast as OpenBLAS held to its AVX2 kernels on the ensemble's
+// shapes; on an AMD EPYC (Zen 3, AVX2) it is within 6 % of OpenBLAS's Zen kernels on the ensemble's
+// shapes and 1.24x faster on SAC's (BM_GemmLibrary). Elsewhere (CUDA, float64, a build without
+// oneDNN, CDM_GEMM=libtorch) they are LibTorch's bmm / baddbmm / linear (on the CPU: OpenBLAS).
+// All are differentiable to any order: the backward passes are products of the same kind.
 
 #include <string>
 #include <vector>

@@ -7,13 +7,13 @@
 #include <fmt/format.h>
 
 #include "cdm/core/error.h"
+#include "cdm/nn/vector_path.h"
 
 namespace cdm::nn {
 namespace {
 
 // Σ g² in 16 float lanes per block of 4,096, the blocks summed in double.
-__attribute__((target_clones("avx512f", "avx2", "default"))) double sum_squares(const float* __restrict g,
-                                                                              int64_t n) {
+CDM_VECTOR_BODY double sum_squares_body(const float* __restrict g, int64_t n) {
   constexpr int64_t kLanes = 16, kBlock = 4096;
   double total = 0.0;
   for (int64_t start = 0; start < n; start += kBlock) {
@@ -28,9 +28,12 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) double sum_squares(
   return total;
 }
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void scale(float* __restrict g, int64_t n, float c) {
+CDM_VECTOR_KERNEL(double, sum_squares, (const float* __restrict g, int64_t n), (g, n))
+
+CDM_VECTOR_BODY void scale_body(float* __restrict g, int64_t n, float c) {
   for (int64_t i = 0; i < n; ++i) g[i] *= c;
 }
+CDM_VECTOR_KERNEL(void, scale, (float* __restrict g, int64_t n, float c), (g, n, c))
 
 // Dense float32 CPU gradients are clipped in two passes over their memory, without tensor ops.
 bool raw_path(const std::vector<torch::Tensor>& params) {
