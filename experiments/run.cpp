@@ -30,6 +30,7 @@
 #include "cdm/nn/gemm.h"
 #include "cdm/nn/vector_path.h"
 #include "experiments/algorithms.h"
+#include "experiments/build_info.h"
 #include "experiments/metrics_file.h"
 #include "experiments/presets.h"
 #include "experiments/runtime.h"
@@ -349,6 +350,8 @@ void SummaryFile::write(const agents::RunConfig& config, const torch::Device& de
                   {"cpu_extensions", nn::cpu_vector_extensions()},
                   {"vector_path", nn::to_string(nn::vector_path())}};
   j["versions"] = {{"cdm", CDM_VERSION}, {"libtorch", torch_version()}, {"full", version_string()}};
+  const auto build = build_info();
+  j["build"] = {{"commit", build.commit}, {"modified", build.modified}, {"build_type", build.build_type}};
   write_text_atomic(path, j.dump(2) + "\n");
 }
 

@@ -12,8 +12,10 @@ namespace cdm::contraction {
 
 void ContractionLossConfig::visit(config::Visitor& v) {
   v.field("alpha", alpha, "contraction rate: E_{t+1} <= alpha^2 E_t counts as contracting", config::open(0, 1));
-  v.field("loss_form", form, "hinge on E_{t+1}/E_t - alpha^2 (ratio) or on E_{t+1} - alpha^2 E_t in units of the batch's mean E_t (raw, paper)",
-          {"ratio", "raw"});
+  v.field("loss_form", form,
+          "hinge on E_{t+1}/E_t - alpha^2 (ratio), on E_{t+1} - alpha^2 E_t in units of the batch's mean E_t (raw), "
+          "or on E_{t+1} - alpha^2 E_t in the energies' own units (difference: the paper's Eq. 16 as written)",
+          {"ratio", "raw", "difference"});
   v.field("beta_start", beta_start, "softplus temperature beta at the first metric update", config::positive());
   v.field("beta_end", beta_end, "softplus temperature beta after annealing", config::positive());
   v.field("beta_anneal_updates", beta_anneal_updates, "metric updates over which beta grows geometrically",
@@ -47,6 +49,11 @@ torch::Tensor contraction_loss(const torch::Tensor& e_now, const torch::Tensor& 
     // then invariant to a common scale of M; unlike it, pairs weigh in proportion to their energy.
     const auto scale = e_now.mean().clamp_min(1e-30);
     return torch::softplus((e_next - a2 * e_now) / scale, beta).mean();
+  }
+  if (form == "difference") {
+    // Eq. 16 as the paper writes it: E[(1/β)·softplus(β·(E_{t+1} − α²E_t))]. With energies of order
+    // σ² the argument is tiny and the loss sits near log(2)/β, its gradient β/2-weighted and linear.
+    return torch::softplus(e_next - a2 * e_now, beta).mean();
   }
   return torch::softplus(e_next / e_now - a2, beta).mean();
 }

@@ -1,10 +1,10 @@
 #pragma once
 // Contraction losses (paper Section 4.3, Eq. 15-17) and the temperature schedule.
 //
-//   raw:   L = E[(1/β)·softplus(β·(E_{t+1} − α²E_t)/Ē)]         (the paper's form, with Ē = the
-//                                                               batch's mean E_t: the hinge at the
-//                                                               energies' scale)
-//   ratio: L = E[(1/β)·softplus(β·(E_{t+1}/E_t − α²))]          (scale-free, default)
+//   difference: L = E[(1/β)·softplus(β·(E_{t+1} − α²E_t))]     (the paper's Eq. 16 as written)
+//   raw:        L = E[(1/β)·softplus(β·(E_{t+1} − α²E_t)/Ē)]  (the paper's form with Ē = the batch's
+//                                                            mean E_t: the hinge at the energies' scale)
+//   ratio:      L = E[(1/β)·softplus(β·(E_{t+1}/E_t − α²))]   (scale-free, default)
 //   L_metric = L_contract + λ_sym·E‖M − Mᵀ‖²_F + λ_eig·E[(λ_max/λ_min)²]
 
 #include <string>

@@ -1,8 +1,9 @@
 # Budgets where published learning curves separate the methods: HalfCheetah at 100,000 env steps
-# (TD3's published curve: 3,352 ± 900 at 50k, 5,514 ± 600 at 100k) and Reacher at 30,000 (−4.8 at
-# 20k), CDM, CDM without its contraction term, MBPO, SAC and TD3, 5 seeds, each algorithm's
-# `efficient` preset. Walker2d needs 200,000 env steps or more before learning shows in these
-# methods' published curves: it is left to the paper-scale grid (table4_final.yaml).
+# (TD3's published curve, sfujim/TD3 learning_curves, 10 seeds: 3,352 ± 851 at 50k, 5,514 ± 554 at
+# 100k) and Reacher at 30,000 (−4.8 at 20k), CDM, CDM without its contraction term, CDM as the paper
+# writes it, MBPO, SAC and TD3, 5 seeds, each algorithm's `efficient` preset. Walker2d needs 200,000
+# env steps or more before learning shows in these methods' published curves: it is left to the
+# paper-scale grid (table4_final.yaml).
 #
 # Every run of one seed evaluates from the same start states (the run's evaluation seed), so the
 # methods are compared seed by seed (paired). Evaluations: 10 episodes every 5,000 env steps on
@@ -11,7 +12,7 @@
 #
 # The grid has one scale: `--scale cpu` is the top level (results under
 # experiments/results/mujoco_budgets-cpu/). Its time is in docs/experiments.md.
-description: "HalfCheetah 100k and Reacher 30k: CDM, CDM without contraction, MBPO, SAC, TD3, 5 seeds"
+description: "HalfCheetah 100k and Reacher 30k: CDM, CDM without contraction, CDM as written, MBPO, SAC, TD3, 5 seeds"
 base:
   preset: efficient
   eval.episodes: 10
@@ -22,6 +23,12 @@ axes:
 variants:
   cdm: {algo: cdm}
   cdm_no_contraction: {algo: cdm, stability.beta_stab_init: 0}
+  # The paper's method as written (the literal keys of cdm/paper_literal.yaml on this grid's preset):
+  # Eq. 16's difference-form hinge, open-loop finite-difference displacements, no metric upper bound,
+  # the policy term on every update over the whole batch, rollouts through the combined model.
+  cdm_literal: {algo: cdm, contraction.loss_form: difference, displacement.method: finite_difference,
+                displacement.loop: open, metric.max_eigenvalue: 0, schedule.stability_every: 1,
+                schedule.stability_batch: 256, model.sampling: weighted_mean}
   mbpo: {algo: mbpo}
   sac: {algo: sac}
   td3: {algo: td3}

@@ -78,6 +78,12 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
         }
       }
     }
+    for (const auto& g : panel.guides) {
+      if (std::isfinite(g.y) && (!panel.log_y || g.y > 0)) {
+        lo = std::min(lo, g.y);
+        hi = std::max(hi, g.y);
+      }
+    }
     if (std::isfinite(lo) && hi > lo && !panel.log_y) {
       const double margin = 0.08 * (hi - lo);
       script += fmt::format("set yrange [{}:{}]\n", number(lo - margin), number(hi + margin));
@@ -104,11 +110,21 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
                             plot.empty() ? "" : ", ", q(dat), block, q(colour_of(colour)));
       }
       // A series of one or two points (a run with one evaluation) shows them.
+      const size_t c = s.colour >= 0 ? static_cast<size_t>(s.colour) : colour;
       plot += fmt::format("{}{} index {} using 1:2 with {} lw 2 lc rgb {} dt {} title {}", plot.empty() ? "" : ", ",
-                          q(dat), block, points <= 2 ? "linespoints pt 7 ps 1.2" : "lines", q(colour_of(colour)),
-                          1 + colour / kColours.size(), q(s.title));
+                          q(dat), block, points <= 2 ? "linespoints pt 7 ps 1.2" : "lines", q(colour_of(c)),
+                          1 + c / kColours.size(), q(s.title));
       ++block;
       ++colour;
+    }
+    // Guides: dashed grey shades, darkest first.
+    static constexpr std::array<const char*, 3> kGuideColours{"#222222", "#666666", "#999999"};
+    size_t guide = 0;
+    for (const auto& g : panel.guides) {
+      if (!std::isfinite(g.y) || (panel.log_y && g.y <= 0)) continue;
+      plot += fmt::format("{}{} with lines dt 2 lw 1.5 lc rgb {} title {}", plot.empty() ? "" : ", ", number(g.y),
+                          q(kGuideColours[guide % kGuideColours.size()]), q(g.title));
+      ++guide;
     }
     script += plot.empty() ? "set label 1 'no data' at graph 0.5,0.5 center\nplot NaN notitle\nunset label 1\n"
                            : "plot " + plot + "\n";

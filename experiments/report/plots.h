@@ -8,15 +8,27 @@
 namespace cdm::experiments::report {
 
 // One line, with an optional shaded band [low, high] (empty: none). Non-finite points are skipped.
+// `colour` picks the line's colour from the palette (−1: by its position in the panel), so that a
+// method keeps its colour across panels.
 struct Series {
   std::string title;
   std::vector<double> x, y, low, high;
+  int colour = -1;
 };
 
+// A horizontal reference line across a panel, dashed, labelled in the key: the random policy's
+// return, a published value, the contraction rate α².
+struct Guide {
+  std::string title;
+  double y = 0.0;
+};
+
+// The series are drawn in order, the last on top.
 struct Panel {
   std::string title, xlabel, ylabel;
   std::vector<Series> series;
   bool log_y = false;
+  std::vector<Guide> guides;
 };
 
 struct Figure {

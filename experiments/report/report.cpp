@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
@@ -68,7 +69,49 @@ Summary summary_or_nan(const std::vector<double>& x) {
   return summarize(x);
 }
 
+// Final returns by seed (runs with a finite final return).
+std::map<uint64_t, double> finals_by_seed(const Group& g) {
+  std::map<uint64_t, double> out;
+  for (const auto* r : g.runs) {
+    if (std::isfinite(r->final_return)) out[r->config.seed] = r->final_return;
+  }
+  return out;
+}
+
 // Env steps of the first evaluation at or above `target` (NaN: none).
+double steps_to(const RunData& r, double target);
+
+// Where the run first reaches `maximum` (within 1e-6), the fraction of its later evaluations at or
+// above 97.5 % of it and the deepest drop below it after that; reached = false when it never does.
+struct Holding {
+  bool reached = false;
+  double at = 0.0, held = 0.0, drop = 0.0;
+};
+Holding holding(const RunData& r, double maximum) {
+  const auto steps = r.metrics.column("env_steps");
+  const auto ret = r.metrics.column("eval_return");
+  Holding h;
+  size_t first = ret.size();
+  for (size_t i = 0; i < ret.size(); ++i) {
+    if (std::isfinite(ret[i]) && ret[i] >= maximum - 1e-6) {
+      first = i;
+      break;
+    }
+  }
+  if (first == ret.size()) return h;
+  h.reached = true;
+  h.at = first < steps.size() ? steps[first] : kNaN;
+  int later = 0, held = 0;
+  for (size_t i = first + 1; i < ret.size(); ++i) {
+    if (!std::isfinite(ret[i])) continue;
+    ++later;
+    held += ret[i] >= 0.975 * maximum ? 1 : 0;
+    h.drop = std::max(h.drop, maximum - ret[i]);
+  }
+  h.held = later > 0 ? static_cast<double>(held) / later : kNaN;  // reached at the last evaluation
+  return h;
+}
+
 double steps_to(const RunData& r, double target) {
   const auto steps = r.metrics.column("env_steps");
   const auto ret = r.metrics.column("eval_return");
@@ -161,6 +204,12 @@ std::string fmt_steps(double s) {
   return s >= 10000 ? fmt::format("{:.1f}k", s / 1000) : fmt::format("{:.0f}", s);
 }
 
+// Signed env steps (a difference).
+std::string fmt_signed_steps(double s) {
+  if (!std::isfinite(s)) return "—";
+  return (s < 0 ? "−" : "+") + fmt_steps(std::fabs(s));
+}
+
 // Mean of `column` over the group's runs, row by row, with the 95 % t-interval where two or more
 // runs have the row; x is the rows' mean env steps.
 Series mean_curve(const Group& g, const std::string& column, const std::string& title) {
@@ -206,7 +255,7 @@ std::string png_name(const std::string& stem) {
 std::vector<Panel> run_panels(const RunData& r) {
   std::vector<Panel> panels;
   const auto steps = r.metrics.column("env_steps");
-  Panel ret{"evaluation return (mean ± std over episodes)", "env steps", "return", {}, false};
+  Panel ret{"evaluation return (mean ± std over episodes)", "env steps", "return", {}, false, {}};
   Series s;
   s.title = "eval_return";
   s.x = steps;
@@ -224,12 +273,12 @@ std::vector<Panel> run_panels(const RunData& r) {
   panels.push_back(ret);
   for (const auto& c : r.metrics.columns) {
     if (c.size() > 5 && c.compare(c.size() - 5, 5, "_loss") == 0) {
-      panels.push_back({c, "env steps", c, {{c, steps, r.metrics.column(c), {}, {}}}, false});
+      panels.push_back({c, "env steps", c, {{c, steps, r.metrics.column(c), {}, {}}}, false, {}});
     }
   }
   for (const char* c : {"beta_stab", "energy_ratio"}) {
     if (r.metrics.column_index(c) >= 0) {
-      panels.push_back({c, "env steps", c, {{c, steps, r.metrics.column(c), {}, {}}}, false});
+      panels.push_back({c, "env steps", c, {{c, steps, r.metrics.column(c), {}, {}}}, false, {}});
     }
   }
   return panels;
@@ -292,18 +341,91 @@ Report build_report(const ReportOptions& o) {
     }
     es.best_baseline = best ? best->label : "";
     es.target = best ? es.random + 0.9 * (best->final_return.mean - es.random) : kNaN;
+    std::optional<double> maximum;
+    for (const auto& g : rep.groups) {
+      if (g.env == env) {
+        maximum = maximum_return(g.runs.front()->config.env);
+        break;
+      }
+    }
     for (auto& g : rep.groups) {
       if (g.env != env) continue;
-      g.p_value = (ref != nullptr && &g != ref) ? welch_p_value(finals(g), finals(*ref)) : kNaN;
+      const bool compared = ref != nullptr && &g != ref;
+      g.p_value = compared ? welch_p_value(finals(g), finals(*ref)) : kNaN;
+      g.paired_p = g.detectable = kNaN;
+      g.difference = Summary{0, kNaN, kNaN, kNaN, kNaN};
+      g.pairs = 0;
+      if (compared) {
+        const auto mine = finals_by_seed(g), theirs = finals_by_seed(*ref);
+        std::vector<double> a, b, d;
+        for (const auto& [seed, v] : mine) {
+          const auto it = theirs.find(seed);
+          if (it == theirs.end()) continue;
+          a.push_back(v);
+          b.push_back(it->second);
+          d.push_back(v - it->second);
+        }
+        g.pairs = d.size();
+        if (!d.empty()) {
+          g.difference = summarize(d);
+          g.paired_p = paired_t_p_value(a, b);
+          g.detectable = detectable_difference(g.difference.std, d.size());
+        }
+      }
       std::vector<double> reached;
+      std::map<uint64_t, double> reached_by_seed;
       for (const auto* r : g.runs) {
         const double s = std::isfinite(es.target) ? steps_to(*r, es.target) : kNaN;
-        if (std::isfinite(s)) reached.push_back(s);
+        if (std::isfinite(s)) {
+          reached.push_back(s);
+          reached_by_seed[r->config.seed] = s;
+        }
       }
       g.reached = static_cast<int>(reached.size());
       g.steps_to_target = reached.empty() ? kNaN : summarize(reached).mean;
+      g.steps_difference = Summary{0, kNaN, kNaN, kNaN, kNaN};
+      if (compared) {
+        std::vector<double> d;
+        for (const auto* r : ref->runs) {
+          const auto it = reached_by_seed.find(r->config.seed);
+          const double s = std::isfinite(es.target) ? steps_to(*r, es.target) : kNaN;
+          if (it != reached_by_seed.end() && std::isfinite(s)) d.push_back(s - it->second);
+        }
+        if (!d.empty()) g.steps_difference = summarize(d);
+      }
+      g.reached_max = 0;
+      g.held_fraction = g.deepest_drop = kNaN;
+      if (maximum) {
+        // Means over the runs with evaluations after they reached it.
+        double held = 0.0, drop = 0.0;
+        int later = 0;
+        for (const auto* r : g.runs) {
+          const auto h = holding(*r, *maximum);
+          if (!h.reached) continue;
+          ++g.reached_max;
+          if (!std::isfinite(h.held)) continue;
+          ++later;
+          held += h.held;
+          drop += h.drop;
+        }
+        if (later > 0) {
+          g.held_fraction = held / later;
+          g.deepest_drop = drop / later;
+        }
+      }
     }
     rep.envs.push_back(es);
+  }
+  // Holm–Bonferroni over every comparison against the reference in this report, for each test.
+  std::vector<double> welch, paired;
+  for (const auto& g : rep.groups) {
+    welch.push_back(g.p_value);
+    paired.push_back(g.paired_p);
+  }
+  const auto welch_holm = holm_adjust(welch), paired_holm = holm_adjust(paired);
+  for (size_t i = 0; i < rep.groups.size(); ++i) {
+    rep.groups[i].p_holm = welch_holm[i];
+    rep.groups[i].paired_p_holm = paired_holm[i];
   }
   return rep;
 }
@@ -323,6 +445,14 @@ std::vector<std::vector<double>> scores_of(const Report& rep, const std::string&
     out.push_back(task);
   }
   return out;
+}
+
+// The environment options of the report's first run on `env`.
+envs::EnvOptions env_options_of(const Report& rep, const std::string& env) {
+  for (const auto& g : rep.groups) {
+    if (g.env == env) return g.runs.front()->config.env;
+  }
+  return {};
 }
 
 std::string interval_text(const Interval& i, int digits = 2) {
@@ -354,10 +484,18 @@ Report write_report(const ReportOptions& o) {
       "the algorithm's other groups. Returns are mean evaluation returns of the deterministic policy: *final* is "
       "the last evaluation (the run's final evaluation once it finished), *best* the best evaluation of the run; "
       "mean ± std over seeds with the 95 % confidence interval of the mean (Student's t, n − 1 degrees of "
-      "freedom; — where a group has one seed). *p* is Welch's t-test of the final returns against `{}`. *Target* is 90 % of the way from the "
+      "freedom; — where a group has one seed). *Δ final* is the method's final return minus `{}`'s over the "
+      "seeds both ran (runs of one seed share their evaluation start states), with its 95 % t-interval; *paired "
+      "p* is the paired t-test of those differences, *Welch p* Welch's unequal-variance t-test of the two groups' "
+      "final returns, each with its Holm–Bonferroni-adjusted value over every comparison of this report in "
+      "brackets (a difference is called only where the adjusted p < 0.05); *detectable Δ* is the difference the "
+      "paired test would detect with 80 % power at α = 0.05 given the differences' spread. *Target* is 90 % of "
+      "the way from the "
       "random policy's return to the best other method's final mean (the paper's Table 5 measure, stated in "
       "returns so that negative rewards work); *steps to target* is the mean env steps of the first evaluation "
-      "at or above it, over the runs that reached it.\n\n",
+      "at or above it, over the runs that reached it, and *Δ steps* the reference's steps to the target minus the "
+      "method's on the seeds where both reached it, with its 95 % t-interval (negative: the reference got there "
+      "sooner).\n\n",
       sources, o.reference);
 
   if (rep.runs.size() == 1) {
@@ -376,21 +514,39 @@ Report write_report(const ReportOptions& o) {
 
   std::string csv =
       "env,label,algo,runs,finished,steps_min,steps_max,final_mean,final_std,final_ci_low,final_ci_high,best_mean,"
-      "best_std,best_ci_low,best_ci_high,p_value,target,reached,steps_to_target,wall_s\n";
+      "best_std,best_ci_low,best_ci_high,p_value,p_holm,pairs,difference_mean,difference_ci_low,difference_ci_high,"
+      "paired_p,paired_p_holm,detectable,target,reached,steps_to_target,steps_difference_mean,"
+      "steps_difference_ci_low,steps_difference_ci_high,steps_difference_pairs,reached_max,held_fraction,deepest_drop,"
+      "wall_s\n";
   std::vector<std::string> bar_titles;
   std::vector<std::vector<Estimate>> bars;
+  // A method keeps its colour in every figure: the order of first appearance.
+  std::vector<std::string> palette;
+  for (const auto& g : rep.groups) {
+    if (std::find(palette.begin(), palette.end(), g.label) == palette.end()) palette.push_back(g.label);
+  }
+  const auto colour_of = [&](const std::string& label) {
+    return static_cast<int>(std::find(palette.begin(), palette.end(), label) - palette.begin());
+  };
+  // The reference and its variants (`cdm ...`): drawn in every panel, on top.
+  const auto featured = [&](const std::string& label) {
+    return label == o.reference || label.rfind(o.reference + " ", 0) == 0;
+  };
   for (const auto& es : rep.envs) {
     int d = 1;
     for (const auto& g : rep.groups) {
       if (g.env == es.env && std::isfinite(g.final_return.mean)) d = std::max(d, digits_for(g.final_return.mean));
     }
     md += fmt::format("## {}\n\n", es.env);
-    md += fmt::format("| method | runs | env steps | final return | 95 % CI | best return | p vs {} | steps to target | "
-                      "wall time / run |\n|---|---|---|---|---|---|---|---|---|\n",
-                      o.reference);
+    md += fmt::format(
+        "| method | runs | env steps | final return | 95 % CI | best return | Δ final vs {} (paired) [95 % CI] | "
+        "paired p (Holm) | Welch p (Holm) | detectable Δ | steps to target | Δ steps ({} − method) [95 % CI] | "
+        "wall time / run |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        o.reference, o.reference);
     std::vector<Estimate> env_bars;
     std::vector<Series> curves;
     std::vector<Series> beta, ratio;
+    double alpha = kNaN;
     for (const auto& g : rep.groups) {
       if (g.env != es.env) continue;
       size_t fin = 0;
@@ -404,46 +560,138 @@ Report write_report(const ReportOptions& o) {
                                            fmt_steps(static_cast<double>(g.steps_max));
       // One seed has no spread and no interval: they are shown as "—", not as 0.
       const bool spread = g.final_return.n > 1;
-      md += fmt::format("| {} | {} | {} | {} ± {} | [{}, {}] | {} ± {} | {} | {} | {} |\n", g.label, runs, steps,
-                        fmt_num(g.final_return.mean, d), spread ? fmt_num(g.final_return.std, d) : "—",
+      const std::string diff =
+          g.pairs == 0 ? "—"
+                       : g.pairs == 1 ? fmt::format("{} (1 seed)", fmt_num(g.difference.mean, d))
+                                      : fmt::format("{} [{}, {}] ({} seeds)", fmt_num(g.difference.mean, d),
+                                                    fmt_num(g.difference.ci_low, d), fmt_num(g.difference.ci_high, d),
+                                                    g.pairs);
+      const std::string sdiff =
+          g.steps_difference.n == 0
+              ? "—"
+              : g.steps_difference.n == 1
+                    ? fmt::format("{} (1 seed)", fmt_steps(g.steps_difference.mean))
+                    : fmt::format("{} [{}, {}] ({} seeds)", fmt_signed_steps(g.steps_difference.mean),
+                                  fmt_signed_steps(g.steps_difference.ci_low),
+                                  fmt_signed_steps(g.steps_difference.ci_high), g.steps_difference.n);
+      const auto with_holm = [](double p, double holm) {
+        return std::isfinite(p) ? fmt::format("{} ({})", fmt_p(p), fmt_p(holm)) : std::string("—");
+      };
+      md += fmt::format("| {} | {} | {} | {} ± {} | [{}, {}] | {} ± {} | {} | {} | {} | {} | {} | {} | {} |\n", g.label,
+                        runs, steps, fmt_num(g.final_return.mean, d), spread ? fmt_num(g.final_return.std, d) : "—",
                         spread ? fmt_num(g.final_return.ci_low, d) : "—",
                         spread ? fmt_num(g.final_return.ci_high, d) : "—", fmt_num(g.best_return.mean, d),
-                        g.best_return.n > 1 ? fmt_num(g.best_return.std, d) : "—", fmt_p(g.p_value),
+                        g.best_return.n > 1 ? fmt_num(g.best_return.std, d) : "—", diff,
+                        with_holm(g.paired_p, g.paired_p_holm), with_holm(g.p_value, g.p_holm),
+                        fmt_num(g.detectable, d),
                         g.reached > 0 ? fmt::format("{} ({}/{})", fmt_steps(g.steps_to_target), g.reached, g.runs.size())
                                       : fmt::format("— (0/{})", g.runs.size()),
-                        fmt_duration(g.wall_s));
+                        sdiff, fmt_duration(g.wall_s));
       const auto n = [](double x) { return std::isfinite(x) ? fmt::format("{:.9g}", x) : std::string(""); };
       const auto spread_of = [&](const Summary& su, double x) { return su.n > 1 ? n(x) : std::string(""); };
-      csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", g.env, g.label, g.algo,
-                         g.runs.size(), fin, g.steps_min, g.steps_max, n(g.final_return.mean),
-                         spread_of(g.final_return, g.final_return.std), spread_of(g.final_return, g.final_return.ci_low),
-                         spread_of(g.final_return, g.final_return.ci_high), n(g.best_return.mean),
-                         spread_of(g.best_return, g.best_return.std), spread_of(g.best_return, g.best_return.ci_low),
-                         spread_of(g.best_return, g.best_return.ci_high), n(g.p_value),
-                         n(es.target), g.reached, n(g.steps_to_target), n(g.wall_s));
+      csv += fmt::format(
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+          g.env, g.label, g.algo, g.runs.size(), fin, g.steps_min, g.steps_max, n(g.final_return.mean),
+          spread_of(g.final_return, g.final_return.std), spread_of(g.final_return, g.final_return.ci_low),
+          spread_of(g.final_return, g.final_return.ci_high), n(g.best_return.mean),
+          spread_of(g.best_return, g.best_return.std), spread_of(g.best_return, g.best_return.ci_low),
+          spread_of(g.best_return, g.best_return.ci_high), n(g.p_value), n(g.p_holm), g.pairs, n(g.difference.mean),
+          spread_of(g.difference, g.difference.ci_low), spread_of(g.difference, g.difference.ci_high), n(g.paired_p),
+          n(g.paired_p_holm), n(g.detectable), n(es.target), g.reached, n(g.steps_to_target),
+          n(g.steps_difference.mean), spread_of(g.steps_difference, g.steps_difference.ci_low),
+          spread_of(g.steps_difference, g.steps_difference.ci_high), g.steps_difference.n, g.reached_max,
+          n(g.held_fraction), n(g.deepest_drop), n(g.wall_s));
       env_bars.push_back({g.label, g.final_return.mean, g.final_return.ci_low, g.final_return.ci_high});
-      curves.push_back(mean_curve(g, "eval_return", g.label));
-      if (has_column(g, "beta_stab")) beta.push_back(mean_curve(g, "beta_stab", g.label));
-      if (has_column(g, "energy_ratio")) ratio.push_back(mean_curve(g, "energy_ratio", g.label));
+      auto curve = mean_curve(g, "eval_return", g.label);
+      curve.colour = colour_of(g.label);
+      curves.push_back(curve);
+      if (has_column(g, "beta_stab")) {
+        beta.push_back(mean_curve(g, "beta_stab", g.label));
+        beta.back().colour = colour_of(g.label);
+      }
+      if (has_column(g, "energy_ratio")) {
+        ratio.push_back(mean_curve(g, "energy_ratio", g.label));
+        ratio.back().colour = colour_of(g.label);
+        const auto a = value_of(setting_values(g.runs.front()->config), "contraction.alpha");
+        if (!a.empty()) alpha = std::stod(a);
+      }
     }
     md += fmt::format("\nRandom policy: {}. Target: {} (90 % of the way to {}'s final mean).\n\n",
                       fmt_num(es.random, d), fmt_num(es.target, d), es.best_baseline.empty() ? "—" : es.best_baseline);
+    // Learning stability where the environment has a maximum return.
+    const auto maximum = maximum_return(env_options_of(rep, es.env));
+    if (maximum) {
+      md += fmt::format(
+          "Holding the maximum ({}): per run, the env steps of the first evaluation at {}, the fraction of the "
+          "evaluations after it at or above {} (97.5 %), and the deepest drop below {} after it (— where it was "
+          "reached at the last evaluation; such runs are left out of the means).\n\n"
+          "| method | seed | reached at | held | deepest drop |\n|---|---|---|---|---|\n",
+          fmt_num(*maximum, 0), fmt_num(*maximum, 0), fmt_num(0.975 * *maximum, 1), fmt_num(*maximum, 0));
+      for (const auto& g : rep.groups) {
+        if (g.env != es.env) continue;
+        for (const auto* r : g.runs) {
+          const auto h = holding(*r, *maximum);
+          md += fmt::format("| {} | {} | {} | {} | {} |\n", g.label, r->config.seed, h.reached ? fmt_steps(h.at) : "never",
+                            h.reached && std::isfinite(h.held) ? fmt::format("{:.2f}", h.held) : "—",
+                            h.reached && std::isfinite(h.held) ? fmt_num(h.drop, 1) : "—");
+        }
+      }
+      md += "\n| method | runs that reached it | mean held fraction | mean deepest drop |\n|---|---|---|---|\n";
+      for (const auto& g : rep.groups) {
+        if (g.env != es.env) continue;
+        md += fmt::format("| {} | {}/{} | {} | {} |\n", g.label, g.reached_max, g.runs.size(),
+                          std::isfinite(g.held_fraction) ? fmt::format("{:.2f}", g.held_fraction) : "—",
+                          fmt_num(g.deepest_drop, 1));
+      }
+      md += "\n";
+    }
     bar_titles.push_back(es.env + ": final return (mean, 95 % CI)");
     bars.push_back(env_bars);
     if (o.plots) {
+      // Small multiples of at most five methods: the reference and its variants in every panel (on
+      // top), the others three at a time.
+      std::vector<Series> top, rest;
+      for (auto& c : curves) (featured(c.title) ? top : rest).push_back(c);
+      std::vector<Guide> guides;
+      if (std::isfinite(es.random)) guides.push_back({fmt::format("random policy ({})", fmt_num(es.random, d)), es.random});
+      int64_t budget = 0;
+      for (const auto& g : rep.groups) {
+        if (g.env == es.env) budget = std::max(budget, g.steps_max);
+      }
+      for (const auto& p : published_points(es.env)) {
+        // The published value at the largest budget reached here, if the source has one at or below it.
+        if (p.env_steps > budget) continue;
+        bool later = false;
+        for (const auto& q : published_points(es.env)) later = later || (q.algo == p.algo && q.env_steps > p.env_steps && q.env_steps <= budget);
+        if (!later) {
+          guides.push_back({fmt::format("{} published at {} steps: {}", p.algo, fmt_steps(static_cast<double>(p.env_steps)),
+                                        fmt_num(p.value, d)),
+                            p.value});
+        }
+      }
+      std::vector<Panel> panels;
+      const size_t per = top.size() >= 5 ? 1 : 5 - top.size();
+      for (size_t i = 0; i < std::max<size_t>(rest.size(), 1); i += per) {
+        Panel panel{es.env + ": evaluation return (mean over seeds, 95 % CI band)", "env steps", "return", {}, false,
+                    guides};
+        for (size_t j = i; j < std::min(rest.size(), i + per); ++j) panel.series.push_back(rest[j]);
+        for (const auto& t : top) panel.series.push_back(t);
+        panels.push_back(panel);
+      }
       const auto f = figure("curves-" + es.env);
-      draw_lines(f, {{es.env + ": evaluation return (mean over seeds, 95 % CI band)", "env steps", "return", curves,
-                      false}});
+      draw_lines(f, panels, std::min<int>(2, static_cast<int>(panels.size())));
       rep.figures.push_back(f.path);
       md += fmt::format("![learning curves on {}]({})\n\n", es.env, png_name("curves-" + es.env));
       if (!beta.empty() || !ratio.empty()) {
         const auto s = figure("stability-" + es.env);
-        std::vector<Panel> panels;
-        if (!beta.empty()) panels.push_back({es.env + ": stability weight beta_stab", "env steps", "beta_stab", beta});
+        std::vector<Panel> panels2;
+        if (!beta.empty()) panels2.push_back({es.env + ": stability weight beta_stab", "env steps", "beta_stab", beta, false, {}});
         if (!ratio.empty()) {
-          panels.push_back({es.env + ": contraction-energy ratio E_{t+1}/E_t", "env steps", "energy ratio", ratio});
+          Panel r{es.env + ": contraction-energy ratio E_{t+1}/E_t", "env steps", "energy ratio", ratio, false, {}};
+          if (std::isfinite(alpha)) r.guides.push_back({fmt::format("alpha^2 = {:.4g}", alpha * alpha), alpha * alpha});
+          panels2.push_back(r);
         }
-        draw_lines(s, panels, 2);
+        draw_lines(s, panels2, 2);
         rep.figures.push_back(s.path);
         md += fmt::format("![stability on {}]({})\n\n", es.env, png_name("stability-" + es.env));
       }
@@ -458,9 +706,21 @@ Report write_report(const ReportOptions& o) {
 
   // rliable's aggregates over the environments with a reference score, for the methods run on all
   // of them.
+  // Environments where every method ends at the maximum return tell no method apart: they stay out.
   std::vector<const EnvScores*> scored;
+  std::vector<std::string> at_ceiling;
   for (const auto& e : rep.envs) {
-    if (e.has_reference) scored.push_back(&e);
+    if (!e.has_reference) continue;
+    const auto maximum = maximum_return(env_options_of(rep, e.env));
+    bool all_at_max = maximum.has_value();
+    for (const auto& g : rep.groups) {
+      if (g.env == e.env && maximum) all_at_max = all_at_max && g.final_return.mean >= 0.975 * *maximum;
+    }
+    if (all_at_max) {
+      at_ceiling.push_back(e.env);
+    } else {
+      scored.push_back(&e);
+    }
   }
   std::vector<std::string> labels;
   for (const auto& g : rep.groups) {
@@ -486,6 +746,11 @@ Report write_report(const ReportOptions& o) {
           " resamples of the seeds within each environment), the probability that `" + o.reference +
           "` scores higher than the method on a random environment (Mann–Whitney, bootstrap interval), and the "
           "run-score distribution (performance profile: the fraction of runs scoring above τ).\n\n";
+    if (!at_ceiling.empty()) {
+      std::string c;
+      for (const auto& e : at_ceiling) c += (c.empty() ? "" : ", ") + e;
+      md += fmt::format("Left out: {} (every method's final mean within 2.5 % of the maximum return).\n\n", c);
+    }
     md += "| environment | random | reference | reference source |\n|---|---|---|---|\n";
     for (const auto* e : scored) {
       md += fmt::format("| {} | {} | {} | {} |\n", e->env, fmt_num(e->random, 2), fmt_num(e->reference, 2),
@@ -535,11 +800,25 @@ Report write_report(const ReportOptions& o) {
     if (o.plots) {
       const auto f = figure("profiles");
       draw_lines(f, {{"performance profiles (fraction of runs with normalised score > tau)", "tau", "fraction of runs",
-                      profiles, false}});
+                      profiles, false, {}}});
       rep.figures.push_back(f.path);
       md += "![performance profiles](profiles.png)\n\n";
     }
   }
+
+  // Where the runs came from.
+  std::map<std::string, int> builds;
+  for (const auto& r : rep.runs) {
+    const std::string key =
+        fmt::format("commit {}, {} build, GEMM {}, BLAS kernel {}, CPU {} (vector path {})",
+                    r.commit.empty() ? "not recorded" : "`" + r.commit + "`", r.build_type.empty() ? "?" : r.build_type,
+                    r.gemm.empty() ? "?" : r.gemm, r.blas_kernel.empty() ? "?" : r.blas_kernel,
+                    r.cpu.empty() ? "?" : r.cpu, r.vector_path.empty() ? "?" : r.vector_path);
+    ++builds[key];
+  }
+  md += "## Provenance\n\n| runs | built from and run on |\n|---|---|\n";
+  for (const auto& [k, count] : builds) md += fmt::format("| {} | {} |\n", count, k);
+  md += "\n";
 
   md += "## Runs\n\n| run | status | env steps | final return | best return | wall time |\n|---|---|---|---|---|---|\n";
   for (const auto& r : rep.runs) {

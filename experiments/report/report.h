@@ -42,11 +42,27 @@ struct Group {
   std::string env, algo, label;
   std::vector<const RunData*> runs;
   Summary final_return, best_return;
-  double p_value = 0.0;           // Welch's t-test of the final returns against the reference (NaN: none)
+  // Against the reference method on the same environment (NaN: no reference, or this is it).
+  // Runs are paired by seed: runs of one seed share their evaluation start states.
+  double p_value = 0.0;           // Welch's t-test of the final returns
+  double p_holm = 0.0;            // p_value, Holm–Bonferroni-adjusted over the report's comparisons
+  size_t pairs = 0;               // seeds with a final return in both groups
+  Summary difference;             // this method's final return − the reference's, per paired seed
+  double paired_p = 0.0;          // paired t-test of those differences
+  double paired_p_holm = 0.0;     // paired_p, Holm–Bonferroni-adjusted over the report's comparisons
+  double detectable = 0.0;        // the difference the paired test detects with 80 % power at α = 0.05
   int reached = 0;                // runs that reached the environment's target
   double steps_to_target = 0.0;   // mean env steps to reach it over those runs (NaN: none did)
+  // The reference's steps to the target − this method's, per seed where both reached it (n = 0: none).
+  Summary steps_difference;
   double wall_s = 0.0;            // mean wall time per run
   int64_t steps_min = 0, steps_max = 0;  // env steps of the runs' last evaluations
+  // Where the environment has a maximum return (CartPole's 200): the runs that reached it, the mean
+  // fraction of their later evaluations within 2.5 % of it (CartPole: ≥ 195), and the mean deepest
+  // drop below the maximum after it was first reached (NaN: no run reached it).
+  int reached_max = 0;
+  double held_fraction = 0.0;
+  double deepest_drop = 0.0;
 };
 
 // What normalises an environment's returns and sets its target.

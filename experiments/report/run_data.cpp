@@ -51,6 +51,19 @@ RunData read_run(const std::string& dir) {
       r.status = j.value("status", "running");
       r.preset = j.value("preset", "");
       r.wall_s = j.value("wall_s", 0.0);
+      if (j.contains("build") && j["build"].is_object()) {
+        const auto& b = j["build"];
+        r.commit = b.value("commit", "");
+        if (!r.commit.empty() && b.value("modified", false)) r.commit += " (modified)";
+        r.build_type = b.value("build_type", "");
+      }
+      if (j.contains("runtime") && j["runtime"].is_object()) {
+        const auto& rt = j["runtime"];
+        r.blas_kernel = rt.value("blas_kernel", "");
+        r.gemm = rt.value("gemm", "");
+        r.cpu = rt.value("cpu", "");
+        r.vector_path = rt.value("vector_path", "");
+      }
       if (r.status == "finished" && j.contains("final_eval_return") && j["final_eval_return"].is_number()) {
         r.final_return = j["final_eval_return"].get<double>();
         final_from_summary = true;

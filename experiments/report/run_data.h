@@ -23,6 +23,10 @@ struct RunData {
   double final_return = 0.0;
   double best_return = 0.0;  // the best evaluation mean return of the run (NaN without one)
   int64_t env_steps = 0;     // env steps of the last metrics row (0 without one)
+  // Where the run came from (summary.json's `build` and `runtime`; "" when the summary predates them).
+  std::string commit;        // the source's git commit, with " (modified)" when the tree had local changes
+  std::string build_type;    // CMake build type
+  std::string blas_kernel, gemm, cpu, vector_path;
 
   bool finished() const { return status == "finished"; }
 };

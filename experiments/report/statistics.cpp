@@ -155,6 +155,53 @@ double welch_p_value(const std::vector<double>& a, const std::vector<double>& b)
   return std::min(1.0, 2.0 * boost::math::cdf(boost::math::complement(dist, std::fabs(t))));
 }
 
+double paired_t_p_value(const std::vector<double>& a, const std::vector<double>& b) {
+  require_finite(a, "the first sample");
+  require_finite(b, "the second sample");
+  if (a.size() != b.size()) {
+    throw InputError(fmt::format("a paired test needs samples of equal length, got {} and {}", a.size(), b.size()));
+  }
+  if (a.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> d(a.size());
+  for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
+  const Moments m = moments(d);
+  if (!(m.var > 0.0)) return m.mean == 0.0 ? 1.0 : 0.0;
+  const double n = static_cast<double>(d.size());
+  const double t = m.mean / std::sqrt(m.var / n);
+  if (!std::isfinite(t)) return 0.0;
+  const boost::math::students_t dist(n - 1.0);
+  return std::min(1.0, 2.0 * boost::math::cdf(boost::math::complement(dist, std::fabs(t))));
+}
+
+std::vector<double> holm_adjust(const std::vector<double>& p_values) {
+  std::vector<size_t> order;
+  for (size_t i = 0; i < p_values.size(); ++i) {
+    const double p = p_values[i];
+    if (std::isnan(p)) continue;
+    if (!(p >= 0.0 && p <= 1.0)) throw InputError(fmt::format("p-value {} at index {} is not in [0, 1]", p, i));
+    order.push_back(i);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return p_values[x] < p_values[y]; });
+  std::vector<double> out(p_values.size(), std::numeric_limits<double>::quiet_NaN());
+  const double m = static_cast<double>(order.size());
+  double running = 0.0;
+  for (size_t k = 0; k < order.size(); ++k) {
+    running = std::max(running, std::min(1.0, (m - static_cast<double>(k)) * p_values[order[k]]));
+    out[order[k]] = running;
+  }
+  return out;
+}
+
+double detectable_difference(double sd, size_t n, double alpha, double power) {
+  if (n < 2 || !std::isfinite(sd)) return std::numeric_limits<double>::quiet_NaN();
+  if (!(alpha > 0.0 && alpha < 1.0) || !(power > 0.0 && power < 1.0)) {
+    throw InputError(fmt::format("detectable_difference needs alpha and power in (0, 1), got {} and {}", alpha, power));
+  }
+  const boost::math::students_t dist(static_cast<double>(n - 1));
+  const double t = boost::math::quantile(dist, 1.0 - alpha / 2.0) + boost::math::quantile(dist, power);
+  return t * sd / std::sqrt(static_cast<double>(n));
+}
+
 double interquartile_mean(std::vector<double> x) {
   if (x.empty()) throw InputError("the interquartile mean of an empty sample is undefined");
   require_finite(x, "the sample");

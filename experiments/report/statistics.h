@@ -1,5 +1,6 @@
 #pragma once
-// Statistics of `cdm report`: summaries of the runs of one configuration, Welch's t-test, and the
+// Statistics of `cdm report`: summaries of the runs of one configuration, Welch's and the paired
+// t-test, the Holm–Bonferroni correction, the difference a paired test can detect, and the
 // aggregate metrics of rliable (Agarwal et al. 2021) with stratified-bootstrap intervals.
 // Every sample value must be finite: a NaN or an infinity throws cdm::InputError, as does any other
 // bad input, with a message saying what is wrong.
@@ -32,6 +33,23 @@ Summary summarize(const std::vector<double>& x, double confidence = 0.95);
 // degrees of freedom. NaN (no test) when either sample has fewer than 2 values; when both samples
 // are constant it is 1 if their means are equal and 0 otherwise.
 double welch_p_value(const std::vector<double>& a, const std::vector<double>& b);
+
+// Two-sided p-value of the paired t-test of equal means of matched samples (a[i] and b[i] from the
+// same seed): the one-sample t-test of the differences a[i] − b[i], n − 1 degrees of freedom. The
+// samples must be equally long. NaN with fewer than 2 pairs; when every difference is the same it is
+// 1 if that difference is 0 and 0 otherwise.
+double paired_t_p_value(const std::vector<double>& a, const std::vector<double>& b);
+
+// Holm–Bonferroni step-down adjustment of a family of p-values (NaN entries are not tests and stay
+// NaN): sorted ascending p_(1) ≤ … ≤ p_(m), adjusted p_(i) = max_{j ≤ i} min(1, (m − j + 1) p_(j)),
+// returned in the input's order. A difference is significant at level α when its adjusted p < α.
+std::vector<double> holm_adjust(const std::vector<double>& p_values);
+
+// The smallest true mean difference that a two-sided paired t-test at level `alpha` detects with
+// probability `power`, for n pairs whose differences have sample standard deviation `sd`:
+// (t_{1−α/2, n−1} + t_{power, n−1}) · sd / √n (the usual normal-approximation form with Student's
+// quantiles). NaN with fewer than 2 pairs.
+double detectable_difference(double sd, size_t n, double alpha = 0.05, double power = 0.8);
 
 // Interquartile mean of `x` (not empty), as rliable and scipy.stats.trim_mean(x, 0.25): sorted,
 // floor(n/4) values dropped from each end, mean of the rest.

@@ -327,6 +327,24 @@ TEST(ContractionLoss, RawHingeIsTheSoftplusOfTheNormalisedGap) {
   EXPECT_NEAR(contraction_loss(e_now, e_next, 0.9, beta, "raw").item<double>(), expected, 1e-12);
 }
 
+TEST(ContractionLoss, TheDifferenceFormIsEq16AsWrittenAndSitsAtLog2OverBetaForSmallEnergies) {
+  const auto e_now = torch::tensor({1e-4, 3e-4}, torch::kDouble);
+  const auto e_next = torch::tensor({0.5e-4, 4e-4}, torch::kDouble);
+  const double beta = 2.0, a2 = 0.9 * 0.9;
+  double expected = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double g = e_next[i].item<double>() - a2 * e_now[i].item<double>();
+    expected += std::log1p(std::exp(beta * g)) / beta / 2;
+  }
+  EXPECT_NEAR(contraction_loss(e_now, e_next, 0.9, beta, "difference").item<double>(), expected, 1e-15);
+  // At σ = 0.01's energies contracting and expanding pairs are both within 1e-3 of log(2)/β.
+  const double c = contraction_loss(e_now, 0.5 * e_now, 0.95, 10.0, "difference").item<double>();
+  const double x = contraction_loss(e_now, 2.0 * e_now, 0.95, 10.0, "difference").item<double>();
+  EXPECT_NEAR(c, std::log(2.0) / 10.0, 1e-3);
+  EXPECT_NEAR(x, std::log(2.0) / 10.0, 1e-3);
+  EXPECT_LT(c, x);
+}
+
 TEST(Energies, NextEnergyUsesTheMetricAtTheNextState) {
   torch::manual_seed(3);
   models::ContractionMetric metric(2, models::ContractionMetricConfig{});

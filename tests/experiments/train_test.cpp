@@ -177,9 +177,9 @@ TEST(Readme, DocumentsEveryConfigKey) {
   for (const auto& algo : experiments::algorithm_names()) {
     EXPECT_THAT(tables.out, HasSubstr("`--algo " + algo + "`"));
   }
-  const auto readme = read_file(fs::path(CDM_SOURCE_DIR) / "README.md");
-  EXPECT_NE(readme.find(tables.out), std::string::npos)
-      << "README.md's config tables differ from `cdm config --markdown`; regenerate them";
+  const auto doc = read_file(fs::path(CDM_SOURCE_DIR) / "docs" / "config.md");
+  EXPECT_NE(doc.find(tables.out), std::string::npos)
+      << "docs/config.md's tables differ from `cdm config --markdown`; regenerate them";
 }
 
 TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {

@@ -98,6 +98,48 @@ TEST(StatisticsWelch, EdgeCases) {
   EXPECT_LT(p, 1e-50);
 }
 
+TEST(StatisticsPaired, TextbookExample) {
+  // d = a − b = (−0.5, 0.1, −0.4, −0.1, −0.6): mean −0.3, sd 0.29155, t = −2.3009 on 4 degrees of
+  // freedom, two-sided p = 0.082857 (Simpson's rule on the t density, 4·10⁵ intervals).
+  const std::vector<double> a{1, 2, 3, 4, 5}, b{1.5, 1.9, 3.4, 4.1, 5.6};
+  EXPECT_NEAR(paired_t_p_value(a, b), 0.0828574, 1e-6);
+  EXPECT_NEAR(paired_t_p_value(b, a), 0.0828574, 1e-6);
+  // The same values unpaired: Welch's test sees the seeds' spread and finds nothing.
+  EXPECT_GT(welch_p_value(a, b), 0.7);
+}
+
+TEST(StatisticsPaired, EdgeCasesAndErrors) {
+  EXPECT_TRUE(std::isnan(paired_t_p_value({1.0}, {2.0})));
+  EXPECT_EQ(paired_t_p_value({1, 2, 3}, {1, 2, 3}), 1.0);  // every difference 0
+  EXPECT_EQ(paired_t_p_value({2, 3, 4}, {1, 2, 3}), 0.0);  // every difference 1
+  EXPECT_THAT(error_of([] { paired_t_p_value({1, 2, 3}, {1, 2}); }), HasSubstr("equal length"));
+  EXPECT_THAT(error_of([] { paired_t_p_value({1, NAN}, {1, 2}); }), HasSubstr("non-finite"));
+}
+
+TEST(StatisticsHolm, StepDownAdjustmentInTheInputsOrder) {
+  // Sorted 0.005, 0.01, 0.03, 0.04 times 4, 3, 2, 1: 0.02, 0.03, 0.06, 0.04 → running maximum 0.06.
+  const auto adj = holm_adjust({0.01, 0.04, 0.03, 0.005});
+  ASSERT_EQ(adj.size(), 4u);
+  EXPECT_NEAR(adj[0], 0.03, 1e-15);
+  EXPECT_NEAR(adj[1], 0.06, 1e-15);
+  EXPECT_NEAR(adj[2], 0.06, 1e-15);
+  EXPECT_NEAR(adj[3], 0.02, 1e-15);
+  // NaN is no test: it stays NaN and does not count in m; the adjustment never exceeds 1.
+  const auto with_nan = holm_adjust({0.5, NAN, 0.6});
+  EXPECT_EQ(with_nan[0], 1.0);
+  EXPECT_TRUE(std::isnan(with_nan[1]));
+  EXPECT_EQ(with_nan[2], 1.0);
+  EXPECT_TRUE(holm_adjust({}).empty());
+  EXPECT_THAT(error_of([] { holm_adjust({1.5}); }), HasSubstr("not in [0, 1]"));
+}
+
+TEST(StatisticsDetectable, PairedPowerFormula) {
+  // (t_{0.975,4} + t_{0.8,4}) · 1 / √5 = (2.7764451 + 0.9409646) / 2.2360680 = 1.6624762.
+  EXPECT_NEAR(detectable_difference(1.0, 5), 1.6624762, 1e-6);
+  EXPECT_NEAR(detectable_difference(2.0, 5), 2 * 1.6624762, 2e-6);
+  EXPECT_TRUE(std::isnan(detectable_difference(1.0, 1)));
+}
+
 TEST(StatisticsIqm, MatchesTrimMean) {
   EXPECT_DOUBLE_EQ(interquartile_mean({1, 2, 3, 4, 5, 6, 7, 8}), 4.5);                   // mean(3, 4, 5, 6)
   EXPECT_DOUBLE_EQ(interquartile_mean({7, 1, 3, 5, 9, 2, 8, 4, 6, 10}), 5.5);            // n = 10: mean(3..8)

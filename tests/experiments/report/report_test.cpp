@@ -1,0 +1,140 @@
+// `cdm report` on run directories written by the test (no training): the paired comparison by seed
+// with the Holm–Bonferroni correction over the report's comparisons, steps to the target compared
+// seed by seed, holding CartPole's maximum, and the provenance of the runs.
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cdm/core/config.h"
+#include "experiments/algorithms.h"
+#include "experiments/report/report.h"
+#include "experiments/report/statistics.h"
+#include "tests/support/temp_dir.h"
+
+namespace fs = std::filesystem;
+using namespace cdm::experiments;
+using namespace cdm::experiments::report;
+using ::testing::HasSubstr;
+
+namespace {
+
+// A finished run of `algo` on `env` with seed `seed` whose evaluations are `returns`, one every
+// 1,000 env steps; `beta0` sets stability.beta_stab_init (a second group of cdm).
+void write_run(const fs::path& dir, const std::string& algo, const std::string& env, uint64_t seed,
+               const std::vector<double>& returns, double beta0 = -1) {
+  fs::create_directories(dir);
+  auto c = make_run_config(algo);
+  c.env.name = env;
+  c.seed = seed;
+  c.steps = static_cast<int64_t>(returns.size()) * 1000;
+  if (beta0 >= 0) cdm::config::apply_override(c, fmt::format("stability.beta_stab_init={}", beta0));
+  std::ofstream(dir / "config.yaml") << cdm::config::to_yaml(c);
+  std::ofstream m(dir / "metrics.csv");
+  m << "iteration,env_steps,wall_s,eval_return,eval_return_std\n";
+  for (size_t i = 0; i < returns.size(); ++i) m << i + 1 << ',' << (i + 1) * 1000 << ',' << i + 1 << ',' << returns[i] << ",1\n";
+  std::ofstream(dir / "summary.json") << fmt::format(
+      R"({{"status": "finished", "final_eval_return": {}, "wall_s": 10, "preset": "efficient",
+ "build": {{"commit": "0123abc", "modified": true, "build_type": "Release"}},
+ "runtime": {{"blas_kernel": "Zen", "gemm": "onednn", "cpu": "Test CPU", "vector_path": "avx2"}}}})",
+      returns.back());
+}
+
+ReportOptions options(const fs::path& runs) {
+  ReportOptions o;
+  o.runs = {runs.string()};
+  o.plots = false;
+  o.bootstrap_reps = 50;
+  o.random_episodes = 2;
+  return o;
+}
+
+const Group& group(const Report& r, const std::string& env, const std::string& label) {
+  for (const auto& g : r.groups) {
+    if (g.env == env && g.label == label) return g;
+  }
+  throw std::runtime_error("no group " + env + " " + label);
+}
+
+}  // namespace
+
+TEST(Report, MethodsArePairedBySeedAndCorrectedForTheReportsComparisons) {
+  cdm::testing::TempDir tmp;
+  // Seeds 0–3; sac's runs are listed in another order than cdm's and pair by seed, not position.
+  const std::vector<double> cdm_final{-150, -160, -140, -170}, sac_final{-152, -165, -141, -178};
+  for (uint64_t s = 0; s < 4; ++s) {
+    write_run(tmp.path() / fmt::format("cdm-s{}", s), "cdm", "pendulum", s, {-1200, -400, cdm_final[s]});
+    write_run(tmp.path() / fmt::format("zz-sac-s{}", 3 - s), "sac", "pendulum", 3 - s, {-1200, -600, sac_final[3 - s]});
+    write_run(tmp.path() / fmt::format("td3-s{}", s), "td3", "pendulum", s, {-1200, -900, cdm_final[s] - 30 - s});
+  }
+  const auto rep = build_report(options(tmp.path()));
+  const auto& sac = group(rep, "pendulum", "sac");
+  ASSERT_EQ(sac.pairs, 4u);
+  std::vector<double> d;
+  for (size_t i = 0; i < 4; ++i) d.push_back(sac_final[i] - cdm_final[i]);
+  EXPECT_NEAR(sac.difference.mean, (-2 - 5 - 1 - 8) / 4.0, 1e-12);
+  EXPECT_NEAR(sac.paired_p, paired_t_p_value(sac_final, cdm_final), 1e-12);
+  EXPECT_NEAR(sac.p_value, welch_p_value(sac_final, cdm_final), 1e-12);
+  EXPECT_NEAR(sac.detectable, detectable_difference(summarize(d).std, 4), 1e-9);
+  // The paired test sees what Welch's cannot: the seeds' common spread cancels.
+  EXPECT_LT(sac.paired_p, 0.1);
+  EXPECT_GT(sac.p_value, 0.5);
+  // Holm over the two comparisons (sac and td3 against cdm) of each test.
+  const auto& td3 = group(rep, "pendulum", "td3");
+  const auto holm = holm_adjust({sac.paired_p, td3.paired_p});
+  EXPECT_NEAR(sac.paired_p_holm, holm[0], 1e-12);
+  EXPECT_NEAR(td3.paired_p_holm, holm[1], 1e-12);
+  EXPECT_TRUE(std::isnan(group(rep, "pendulum", "cdm").paired_p));
+  // Every run reaches the target (90 % of the way to sac's final mean) at its third evaluation: the
+  // seed-by-seed differences of steps to it are all 0.
+  EXPECT_EQ(sac.steps_difference.n, 4u);
+  EXPECT_EQ(sac.steps_difference.mean, 0.0);
+}
+
+TEST(Report, StepsToTheTargetAreComparedSeedBySeed) {
+  cdm::testing::TempDir tmp;
+  // cdm reaches −200 at 2,000 env steps on every seed, sac at 3,000 (seeds 0, 1) or never (seed 2).
+  for (uint64_t s = 0; s < 3; ++s) {
+    write_run(tmp.path() / fmt::format("cdm-s{}", s), "cdm", "pendulum", s, {-1200, -150, -140, -140});
+    write_run(tmp.path() / fmt::format("sac-s{}", s), "sac", "pendulum", s,
+              s < 2 ? std::vector<double>{-1200, -700, -150, -150} : std::vector<double>{-1200, -700, -600, -500});
+  }
+  const auto rep = build_report(options(tmp.path()));
+  const auto& sac = group(rep, "pendulum", "sac");
+  ASSERT_EQ(sac.steps_difference.n, 2u);
+  EXPECT_DOUBLE_EQ(sac.steps_difference.mean, -1000.0);  // cdm's 2,000 − sac's 3,000
+  EXPECT_EQ(sac.reached, 2);
+}
+
+TEST(Report, HoldingCartPolesMaximumIsMeasuredAfterItIsFirstReached) {
+  cdm::testing::TempDir tmp;
+  // Seed 0 reaches 200 at 2,000 steps, then 200, 190 (a drop of 10, below 195), 200: held 2 of 3.
+  write_run(tmp.path() / "cdm-s0", "cdm", "cartpole_continuous", 0, {120, 200, 200, 190, 200});
+  // Seed 1 reaches it at 1,000 and collapses to 63.8: held 1 of 4, deepest drop 136.2.
+  write_run(tmp.path() / "cdm-s1", "cdm", "cartpole_continuous", 1, {200, 199, 63.8, 119, 119});
+  // Seed 2 never reaches it.
+  write_run(tmp.path() / "cdm-s2", "cdm", "cartpole_continuous", 2, {100, 150, 199.9, 199, 198});
+  // Seed 3 reaches it at its last evaluation: nothing to hold yet, left out of the means.
+  write_run(tmp.path() / "cdm-s3", "cdm", "cartpole_continuous", 3, {100, 150, 190, 195, 200});
+  auto o = options(tmp.path());
+  o.out_dir = (tmp.path() / "report").string();
+  const auto rep = write_report(o);
+  const auto& g = group(rep, "cartpole_continuous", "cdm");
+  EXPECT_EQ(g.reached_max, 3);
+  EXPECT_NEAR(g.held_fraction, (2.0 / 3 + 1.0 / 4) / 2, 1e-12);
+  EXPECT_NEAR(g.deepest_drop, (10 + 136.2) / 2, 1e-9);
+  EXPECT_THAT(rep.markdown, HasSubstr("Holding the maximum (200)"));
+  EXPECT_THAT(rep.markdown, HasSubstr("| cdm | 1 | 1000 | 0.25 | 136.2 |"));
+  EXPECT_THAT(rep.markdown, HasSubstr("| cdm | 2 | never | — | — |"));
+  EXPECT_THAT(rep.markdown, HasSubstr("| cdm | 3 | 5000 | — | — |"));
+  // Provenance: the commit, its tree state and the build, named once for the four runs.
+  EXPECT_THAT(rep.markdown, HasSubstr("## Provenance"));
+  EXPECT_THAT(rep.markdown, HasSubstr("| 4 | commit `0123abc (modified)`, Release build, GEMM onednn, BLAS kernel Zen, "
+                                      "CPU Test CPU (vector path avx2) |"));
+}
