@@ -41,8 +41,10 @@ test-slow: build
 
 # The benchmarks, their JSON results and the Markdown table of the target ratios. The
 # PyTorch-Python peer (a measuring aid outside the project) joins the table when its script and
-# python3-torch are present; it runs at its fastest here, as the benchmarks do: one BLAS thread
-# and jemalloc without decay purging.
+# python3-torch are present; it runs at its fastest here, as the benchmarks do: one BLAS thread,
+# jemalloc without decay purging, and OpenBLAS's own choice of kernels for the processor
+# (OPENBLAS_CORETYPE unset: an environment that sets it to Haswell holds the peer to AVX2 kernels
+# on an AVX-512 machine, 1.22x slower on the ensemble update, docs/performance.md).
 # VECTOR_PATH=avx2 (or baseline) forces that path of the hand-written loops (CDM_VECTOR_PATH,
 # cdm/nn/vector_path.h) and writes latest-avx2.{json,md} beside latest.{json,md}.
 RESULTS ?= bench/results
@@ -57,7 +59,7 @@ bench: build
 	@if [ -f $(PEER) ] && /usr/bin/python3 -c 'import torch' 2>/dev/null; then \
 	  echo "peer: $(PEER) 17 6, 3 1"; \
 	  for sizes in "17 6" "3 1"; do \
-	    OPENBLAS_NUM_THREADS=1 MALLOC_CONF=dirty_decay_ms:-1,muzzy_decay_ms:-1 \
+	    env -u OPENBLAS_CORETYPE OPENBLAS_NUM_THREADS=1 MALLOC_CONF=dirty_decay_ms:-1,muzzy_decay_ms:-1 \
 	    LD_PRELOAD=$$(ls /usr/lib/x86_64-linux-gnu/libjemalloc.so.2 2>/dev/null) \
 	    /usr/bin/python3 $(PEER) $$sizes >> $(RESULTS)/peer.txt || exit 1; \
 	  done; \
