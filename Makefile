@@ -90,7 +90,7 @@ configure-asan:
 
 test-asan: configure-asan
 	@cmake --build $(ASAN_BUILD) -j $(JOBS)
-	@cd $(ASAN_BUILD) && $(SANITIZER_ENV) ctest -L fast -E '^(install|bench)\.|^Learning\.' --output-on-failure -j $(JOBS)
+	@cd $(ASAN_BUILD) && $(SANITIZER_ENV) ctest -L fast -E '^(install|bench)\.|^Learning$$' --output-on-failure -j $(JOBS)
 
 fuzz: configure-asan
 	@cmake --build $(ASAN_BUILD) -j $(JOBS) --target $(addprefix cdm_fuzz_,$(FUZZ_TARGETS))

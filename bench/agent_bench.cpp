@@ -16,6 +16,7 @@
 #include "baselines/mbpo/mbpo.h"
 #include "bench/bench_device.h"
 #include "bench/gemm_floor.h"
+#include "bench/smoke.h"
 #include "cdm/core/config.h"
 #include "baselines/pets/pets.h"
 #include "cdm/agents/cdm_agent.h"
@@ -37,6 +38,7 @@ agents::RunConfig iteration_config(const std::string& env, bool contraction) {
   // The warm-up only fills the buffer before the measured iterations; its length does not change
   // the work of an iteration.
   s.schedule.warmup_steps = 1000;
+  bench::shrink_for_smoke(c);
   if (!contraction) {
     s.schedule.metric_updates = 0;
     s.stability.beta_stab_init = 0.0;
@@ -81,10 +83,12 @@ void BM_CdmIterationPair(benchmark::State& state, const std::string& env) {
 }
 
 // At least 6 s (3 to 6 pairs): one iteration's time varies by a few per cent on this machine.
-BENCHMARK_CAPTURE(BM_CdmIterationPair, pendulum, std::string("pendulum"))->Unit(benchmark::kSecond)->MinTime(6);
+BENCHMARK_CAPTURE(BM_CdmIterationPair, pendulum, std::string("pendulum"))
+    ->Unit(benchmark::kSecond)
+    ->MinTime(bench::min_time(6));
 BENCHMARK_CAPTURE(BM_CdmIterationPair, half_cheetah, std::string("half_cheetah"))
     ->Unit(benchmark::kSecond)
-    ->MinTime(6);
+    ->MinTime(bench::min_time(6));
 
 // The iterations' GEMM floors: the matrix products of one iteration after the first (recorded with
 // nn::GemmRecorder; oneDNN's, so none on a GPU) replayed alone. Their ratio is the floor of the
@@ -128,6 +132,7 @@ void BM_MbpoIteration(benchmark::State& state, const std::string& env) {
   auto c = experiments::make_run_config("mbpo");
   c.env.name = env;
   experiments::apply_preset(c, "paper", env);
+  bench::shrink_for_smoke(c);
   c.device = bench::device_spec();
   c.steps = 100000000;
   const auto agent = experiments::make_algorithm("mbpo", c, bench::device());
@@ -148,6 +153,7 @@ void BM_PetsPlan(benchmark::State& state, const std::string& env) {
   auto c = experiments::make_run_config("pets");
   c.env.name = env;
   experiments::apply_preset(c, "paper", env);
+  bench::shrink_for_smoke(c);
   c.device = bench::device_spec();
   c.steps = 100000000;
   baselines::Pets pets(c, bench::device());
@@ -192,6 +198,7 @@ void BM_TrainSteps(benchmark::State& state, const std::string& algo, const std::
   auto c = experiments::make_run_config(algo);
   c.env.name = env;
   experiments::apply_preset(c, "paper", env);
+  bench::shrink_for_smoke(c);
   c.device = bench::device_spec();
   c.steps = 100000000;
   const int64_t warmup = warmup_steps(c);
@@ -201,7 +208,7 @@ void BM_TrainSteps(benchmark::State& state, const std::string& algo, const std::
   for (auto _ : state) {
     const int64_t before = agent->env_steps();
     const auto start = std::chrono::steady_clock::now();
-    while (agent->env_steps() - before < 1000) agent->iterate();
+    while (agent->env_steps() - before < bench::timed_steps(1000)) agent->iterate();
     bench::sync();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     steps = agent->env_steps() - before;

@@ -35,9 +35,34 @@ function(cdm_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)
 endfunction()
 
-# cdm_use_torch_pch(target): precompiled LibTorch headers, built once per target.
+# cdm_use_torch_pch(target): the precompiled LibTorch headers, built once for the whole build and
+# reused by every target: one compilation of <torch/torch.h> for the libraries (position-independent
+# code, -fPIC) and one for the programs (-fPIE), since GCC refuses a precompiled header made with the
+# other setting. Their owners, cdm_pch and cdm_pch_program, compile one empty source each with the
+# flags of the targets that reuse them.
 function(cdm_use_torch_pch target)
-  target_precompile_headers(${target} PRIVATE <torch/torch.h> <vector> <string> <memory>)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "EXECUTABLE")
+    set(owner cdm_pch_program)
+  else()
+    set(owner cdm_pch)
+  endif()
+  if(NOT TARGET ${owner})
+    set(anchor ${PROJECT_BINARY_DIR}/generated/${owner}.cpp)
+    if(type STREQUAL "EXECUTABLE")
+      file(WRITE ${anchor}.in "// The program that owns the programs' precompiled header (cmake/CdmHelpers.cmake).\nint main() { return 0; }\n")
+      configure_file(${anchor}.in ${anchor} COPYONLY)
+      add_executable(${owner} ${anchor})
+    else()
+      file(WRITE ${anchor}.in "// The library that owns the libraries' precompiled header (cmake/CdmHelpers.cmake).\n")
+      configure_file(${anchor}.in ${anchor} COPYONLY)
+      add_library(${owner} STATIC ${anchor})
+    endif()
+    target_link_libraries(${owner} PRIVATE torch fmt::fmt spdlog::spdlog)
+    cdm_warnings(${owner})
+    target_precompile_headers(${owner} PRIVATE <torch/torch.h> <vector> <string> <memory>)
+  endif()
+  target_precompile_headers(${target} REUSE_FROM ${owner})
 endfunction()
 
 # cdm_library(name DIR dir [EXCLUDE files...] DEPS deps...): a static library of

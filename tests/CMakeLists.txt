@@ -6,16 +6,35 @@ target_include_directories(cdm_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(cdm_tests PRIVATE
   CDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 cdm_warnings(cdm_tests)
-target_precompile_headers(cdm_tests PRIVATE <torch/torch.h> <gtest/gtest.h> <vector> <string>)
+cdm_use_torch_pch(cdm_tests)
 cdm_link_allocator(cdm_tests)
 
-include(GoogleTest)
-# Fast suite (unit + smoke): everything except suites named Slow*.
-gtest_discover_tests(cdm_tests TEST_FILTER "-Slow*" DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "fast")
-# Slow learning thresholds: labelled, run with `make test-slow`.
-gtest_discover_tests(cdm_tests TEST_FILTER "Slow*" DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "slow" TIMEOUT 7200)
+# One CTest test per GoogleTest suite (TEST, TEST_F, TEST_P and their instantiations), read from the
+# sources when CMake configures (an edited test file configures again): each process start loads
+# LibTorch (about 0.5 s of CPU), so 100 suites cost a fifth of 450 single tests. The fast suite is
+# every suite but those named Slow* (the learning thresholds of `make test-slow`). A filter that
+# matches no test fails. `ctest -R Suite` runs one suite; `build/bin/cdm_tests --gtest_filter=...`
+# one test.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${test_srcs})
+set(cdm_test_suites "")
+foreach(src ${test_srcs})
+  file(STRINGS ${src} lines REGEX "^TEST(_F|_P)?\\([A-Za-z0-9_]+,")
+  foreach(line ${lines})
+    string(REGEX REPLACE "^TEST(_F|_P)?\\(([A-Za-z0-9_]+),.*" "\\2" suite "${line}")
+    list(APPEND cdm_test_suites ${suite})
+  endforeach()
+endforeach()
+list(REMOVE_DUPLICATES cdm_test_suites)
+list(SORT cdm_test_suites)
+foreach(suite ${cdm_test_suites})
+  add_test(NAME ${suite} COMMAND cdm_tests --gtest_filter=${suite}.*:*/${suite}.*)
+  if(suite MATCHES "^Slow")
+    set_tests_properties(${suite} PROPERTIES LABELS "slow" TIMEOUT 7200)
+  else()
+    set_tests_properties(${suite} PROPERTIES LABELS "fast" TIMEOUT 1500)
+  endif()
+  set_tests_properties(${suite} PROPERTIES FAIL_REGULAR_EXPRESSION "Running 0 tests from 0 test suites")
+endforeach()
 
 # The installed program itself: exit codes and messages.
 add_test(NAME cli.version COMMAND cdm --version)

@@ -1,6 +1,7 @@
-// The vector paths of the hand-written loops give the baseline path's results: bit for bit for the
-// element-wise loops and the fixed-lane reduction of gradient clipping, within float rounding for
-// Adam (its AVX2 kernel fuses multiply-adds: relative 1e-6 after five steps). Paths this processor
+// The vector paths of the hand-written loops give the baseline path's results: on the AVX2 path bit
+// for bit for the element-wise loops and the fixed-lane reduction of gradient clipping, on the AVX-512
+// path within float rounding (its copies fuse multiply-adds), and within float rounding for Adam (its
+// AVX2 kernel fuses multiply-adds: relative 1e-6 after five steps). Paths this processor
 // lacks are left out, and the test says so (an AVX2-only machine checks avx2 against the baseline;
 // an AVX-512 machine all three).
 
@@ -53,10 +54,19 @@ void on_every_path(const std::function<std::vector<torch::Tensor>()>& compute,
   if (others == 0) std::cout << "[ note ] only the baseline path runs here\n";
 }
 
+// The AVX2 copies give the baseline's values bit for bit. The AVX-512 copies may differ in the last
+// bits: AVX-512F brings fused multiply-adds, which GCC contracts a·b + c into (one rounding instead of
+// two), so they are held to float rounding: relative 1e-5 with an absolute floor of 1e-6 for
+// values near 0.
 void expect_equal(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b, VectorPath path) {
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
-    EXPECT_TRUE(torch::equal(a[i], b[i])) << "output " << i << " differs on the " << nn::to_string(path) << " path";
+    if (path == VectorPath::avx512) {
+      EXPECT_TRUE(torch::allclose(a[i], b[i], 1e-5, 1e-6))
+          << "output " << i << " differs on the avx512 path by up to " << (a[i] - b[i]).abs().max().item<double>();
+    } else {
+      EXPECT_TRUE(torch::equal(a[i], b[i])) << "output " << i << " differs on the " << nn::to_string(path) << " path";
+    }
   }
 }
 
@@ -145,7 +155,11 @@ TEST(VectorPath, GradientClippingIsTheSameOnEveryPath) {
         for (const auto& p : params) grads.push_back(p.grad().clone());
         return grads;
       },
-      expect_equal);
+      // Bit for bit on every path, the AVX-512 copy too (its reduction keeps one lane order).
+      [](const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b, VectorPath path) {
+        ASSERT_EQ(a.size(), b.size());
+        for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << nn::to_string(path);
+      });
 }
 
 TEST(VectorPath, AdamAgreesWithinRoundingOnEveryPath) {
