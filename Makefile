@@ -48,7 +48,8 @@ test-slow: build
 # VECTOR_PATH=avx2 (or baseline) forces that path of the hand-written loops (CDM_VECTOR_PATH,
 # cdm/nn/vector_path.h) and writes latest-avx2.{json,md} beside latest.{json,md}.
 RESULTS ?= bench/results
-PEER ?= ../shared/peers/torch_py_updates.py
+# PEER=path/to/torch_py_updates.py names the peer script (kept outside the repository).
+PEER ?=
 BENCH_ARGS ?=
 VECTOR_PATH ?=
 BENCH_OUT = $(RESULTS)/latest$(if $(VECTOR_PATH),-$(VECTOR_PATH),)
@@ -56,7 +57,7 @@ bench: build
 	@mkdir -p $(RESULTS)
 	CDM_VECTOR_PATH=$(VECTOR_PATH) $(BUILD)/bin/cdm_bench --benchmark_out=$(BENCH_OUT).json --benchmark_out_format=json $(BENCH_ARGS)
 	@rm -f $(RESULTS)/peer.txt
-	@if [ -f $(PEER) ] && /usr/bin/python3 -c 'import torch' 2>/dev/null; then \
+	@if [ -n "$(PEER)" ] && [ -f "$(PEER)" ] && /usr/bin/python3 -c 'import torch' 2>/dev/null; then \
 	  echo "peer: $(PEER) 17 6, 3 1"; \
 	  for sizes in "17 6" "3 1"; do \
 	    env -u OPENBLAS_CORETYPE OPENBLAS_NUM_THREADS=1 MALLOC_CONF=dirty_decay_ms:-1,muzzy_decay_ms:-1 \
