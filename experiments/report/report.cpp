@@ -22,7 +22,6 @@ namespace fs = std::filesystem;
 namespace cdm::experiments::report {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using KeyValues = std::vector<std::pair<std::string, std::string>>;
 
 // Every setting of a run but those that do not change what is learnt: seed, device, threads.

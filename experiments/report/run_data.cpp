@@ -17,7 +17,6 @@ namespace fs = std::filesystem;
 namespace cdm::experiments::report {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void find_runs(const fs::path& dir, int depth, std::vector<std::string>& out) {
   if (fs::exists(dir / "config.yaml")) {

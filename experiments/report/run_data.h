@@ -2,6 +2,7 @@
 // What a report reads of a run directory: its config, its summary and its metrics. Nothing is
 // re-run; a run still training is read as far as it got.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,9 @@
 #include "experiments/metrics_file.h"
 
 namespace cdm::experiments::report {
+
+// A missing number: a column a run lacks, a statistic of too few runs.
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct RunData {
   std::string dir;
