@@ -34,11 +34,9 @@ void shrink_for_smoke(agents::RunConfig& config) {
     const auto it = smallest.find(key);
     if (it == smallest.end()) continue;
     const double now = std::stod(value);
-    if (now > it->second) config::apply_override(config, fmt::format("{}={}", key, it->second));
-  }
-  // model_train.max_epochs = 0 means "until early stopping": bound it too.
-  for (const auto& [key, value] : config::values(config)) {
-    if (key == "model_train.max_epochs" && std::stod(value) == 0) config::apply_override(config, key + "=2");
+    // A 0 means "off" or "automatic" and stays, except a model fit's epochs ("until early stopping").
+    const bool unbounded_fit = key == "model_train.max_epochs" && now == 0;
+    if (now > it->second || unbounded_fit) config::apply_override(config, fmt::format("{}={}", key, it->second));
   }
 }
 
