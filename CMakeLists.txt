@@ -5,6 +5,8 @@ option(CDM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CDM_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(CDM_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CDM_FUZZ "Link the fuzz targets against libFuzzer (clang; coverage-guided)" OFF)
+option(CDM_UNITY_BUILD "Compile each target's sources in batches of CDM_UNITY_BATCH (docs/building.md)" ON)
+set(CDM_UNITY_BATCH 8 CACHE STRING "Sources per unity batch")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -15,6 +17,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Unity builds: every target's sources compiled in batches, so each batch parses the headers that
+# are not precompiled (GoogleTest, CLI11, nlohmann-json, Eigen, the project's own) and instantiates
+# their templates once instead of once per file (docs/building.md has the measurements).
+set(CMAKE_UNITY_BUILD ${CDM_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE ${CDM_UNITY_BATCH})
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(CdmHelpers)

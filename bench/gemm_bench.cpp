@@ -31,15 +31,15 @@
 namespace {
 
 using namespace cdm;
-constexpr int64_t kBatch = 256;
+constexpr int64_t kGemmBatch = 256;
 
 std::vector<nn::GemmCall> ensemble_update_calls(int64_t n, int64_t m) {
   seed_torch(0);
   models::DynamicsEnsembleConfig c;
   models::DynamicsEnsemble model(n, m, c);
   models::EnsembleTrainer trainer(model, models::OptimizerConfig{});
-  const auto obs = torch::randn({c.members, kBatch, n}), act = torch::randn({c.members, kBatch, m});
-  const auto next = obs + 0.1 * torch::randn({c.members, kBatch, n});
+  const auto obs = torch::randn({c.members, kGemmBatch, n}), act = torch::randn({c.members, kGemmBatch, m});
+  const auto next = obs + 0.1 * torch::randn({c.members, kGemmBatch, n});
   trainer.step(obs, act, next);
   nn::GemmRecorder recorder;
   trainer.step(obs, act, next);
@@ -50,11 +50,11 @@ std::vector<nn::GemmCall> sac_update_calls(int64_t n, int64_t m) {
   seed_torch(0);
   agents::SacLearner learner(n, m, {}, {}, agents::SacConfig{}, torch::kCPU);
   data::Batch batch;
-  batch.obs = torch::randn({kBatch, n});
-  batch.act = torch::rand({kBatch, m}) * 2 - 1;
-  batch.reward = torch::randn({kBatch});
-  batch.next_obs = torch::randn({kBatch, n});
-  batch.terminated = torch::zeros({kBatch});
+  batch.obs = torch::randn({kGemmBatch, n});
+  batch.act = torch::rand({kGemmBatch, m}) * 2 - 1;
+  batch.reward = torch::randn({kGemmBatch});
+  batch.next_obs = torch::randn({kGemmBatch, n});
+  batch.terminated = torch::zeros({kGemmBatch});
   learner.update(batch);
   nn::GemmRecorder recorder;
   learner.update(batch);

@@ -24,7 +24,7 @@ namespace {
 using namespace cdm;
 using bench::ContractionSetup;
 using bench::action_dim_for;
-constexpr int64_t kBatch = bench::kContractionBatch;
+constexpr int64_t kModelBatch = bench::kContractionBatch;
 
 // Paper sizes: K = 5, 3 × 256, batch norm, dropout 0.1.
 void BM_EnsembleUpdate(benchmark::State& state) {
@@ -36,8 +36,8 @@ void BM_EnsembleUpdate(benchmark::State& state) {
   model->to(bench::device());
   models::EnsembleTrainer trainer(model, models::OptimizerConfig{});
   const auto on = torch::TensorOptions().device(bench::device());
-  const auto obs = torch::randn({c.members, kBatch, n}, on), act = torch::randn({c.members, kBatch, m}, on);
-  const auto next = obs + 0.1 * torch::randn({c.members, kBatch, n}, on);
+  const auto obs = torch::randn({c.members, kModelBatch, n}, on), act = torch::randn({c.members, kModelBatch, m}, on);
+  const auto next = obs + 0.1 * torch::randn({c.members, kModelBatch, n}, on);
   for (int i = 0; i < 5; ++i) trainer.step(obs, act, next);
   for (auto _ : state) {
     benchmark::DoNotOptimize(trainer.step(obs, act, next));
@@ -83,7 +83,7 @@ void BM_ContractionEnergy(benchmark::State& state, const char* form) {
   };
   for (int i = 0; i < 3; ++i) run();
   for (auto _ : state) benchmark::DoNotOptimize(run());
-  state.SetItemsProcessed(state.iterations() * kBatch);
+  state.SetItemsProcessed(state.iterations() * kModelBatch);
 }
 BENCHMARK_CAPTURE(BM_ContractionEnergy, fd, "finite_difference")->Arg(3)->Arg(17)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ContractionEnergy, jvp, "jvp")->Arg(3)->Arg(17)->Unit(benchmark::kMillisecond);

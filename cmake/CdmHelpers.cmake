@@ -134,5 +134,5 @@ ${entries}};
 const std::size_t ${ARG_ARRAY}_count = sizeof(${ARG_ARRAY}) / sizeof(${ARG_ARRAY}[0]);
 }  // namespace ${ARG_NAMESPACE}
 ")
-  set_source_files_properties(${ARG_OUT} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  set_source_files_properties(${ARG_OUT} PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)
 endfunction()

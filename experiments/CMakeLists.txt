@@ -14,16 +14,12 @@ execute_process(COMMAND ${CMAKE_COMMAND} ${cdm_build_info_args} -P ${PROJECT_SOU
 add_custom_target(cdm_build_info
   COMMAND ${CMAKE_COMMAND} ${cdm_build_info_args} -P ${PROJECT_SOURCE_DIR}/cmake/CdmBuildInfo.cmake
   BYPRODUCTS ${cdm_build_info_cpp} VERBATIM)
-set_source_files_properties(${cdm_build_info_cpp} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(${cdm_build_info_cpp} PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)
 
 cdm_library(cdm_app DIR ${CMAKE_CURRENT_SOURCE_DIR} EXCLUDE "/main\\.cpp$" "/examples/"
   EXTRA ${cdm_presets_cpp} ${cdm_build_info_cpp}
   DEPS cdm_lib cdm_baselines CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(cdm_app cdm_build_info)
-# A unity build in batches of 8: each of these sources spends most of its compile time on CLI11's
-# and nlohmann-json's templates, compiled once per batch instead of once per file (2026-12-22, AMD
-# EPYC Zen 5, two jobs: 3 min 18 s -> 1 min 5 s for cdm_app's 29 sources, 6.4 -> 1.7 min of CPU).
-set_target_properties(cdm_app PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 add_executable(cdm main.cpp)
 target_link_libraries(cdm PRIVATE cdm_app)
 cdm_warnings(cdm)

@@ -21,7 +21,7 @@ bool is_float_cpu(const torch::Tensor& t) {
 }
 
 // softplus with LibTorch's threshold (the identity above 20) and its derivative.
-float softplus(float z) { return z > 20.0f ? z : std::log1p(std::exp(z)); }
+float thresholded_softplus(float z) { return z > 20.0f ? z : std::log1p(std::exp(z)); }
 float softplus_slope(float z) {
   if (z > 20.0f) return 1.0f;
   const float e = std::exp(z);
@@ -47,7 +47,7 @@ struct RowMap {
     Row r;
     for (int64_t i = 0, t = 0; i < n; ++i) {
       for (int64_t j = 0; j <= i; ++j, ++t) {
-        v[t] = i == j ? softplus(z[t]) + diag_offset : offdiag_scale * th[t];
+        v[t] = i == j ? thresholded_softplus(z[t]) + diag_offset : offdiag_scale * th[t];
         r.fro2 += v[t] * v[t];
       }
     }

@@ -61,7 +61,7 @@ PolicySample composite_sample(const torch::Tensor& mean, const torch::Tensor& ra
   return s;
 }
 
-float softplus(float x) { return std::max(x, 0.0f) + std::log1p(std::exp(-std::abs(x))); }
+float stable_softplus(float x) { return std::max(x, 0.0f) + std::log1p(std::exp(-std::abs(x))); }
 
 }  // namespace
 
@@ -80,7 +80,7 @@ void GaussianPolicyImpl::sample_rows(const float* mu, int64_t ld_mean, const flo
       const float u = mean + std::exp(ls) * e[k];
       a[k] = c[j] + sc[j] * std::tanh(u);
       if (ma != nullptr) ma[k] = c[j] + sc[j] * std::tanh(mean);
-      sum += -0.5f * e[k] * e[k] - ls - 2.0f * (log2 - u - softplus(-2.0f * u));
+      sum += -0.5f * e[k] * e[k] - ls - 2.0f * (log2 - u - stable_softplus(-2.0f * u));
     }
     if (lp != nullptr) lp[i] = sum;
   }

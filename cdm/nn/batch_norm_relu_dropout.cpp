@@ -142,7 +142,7 @@ CDM_VECTOR_KERNEL(void, backward_block,
                    float* __restrict dbeta),
                   (gy, y, h, mean, invstd, gamma, scale, B, W, dh, dgamma, dbeta))
 
-class Node : public torch::autograd::Function<Node> {
+class BatchNormReluDropoutFunction : public torch::autograd::Function<BatchNormReluDropoutFunction> {
  public:
   static variable_list forward(AutogradContext* ctx, const torch::Tensor& h_in, const torch::Tensor& gamma_in,
                                const torch::Tensor& beta_in, double p, double eps) {
@@ -205,7 +205,7 @@ BatchNormReluDropout batch_norm_relu_dropout(const torch::Tensor& h, const torch
   }
   if (!(p >= 0.0 && p < 1.0)) throw Error("batch_norm_relu_dropout: p must lie in [0, 1)");
   if (h.size(1) < 1) throw Error("batch_norm_relu_dropout: empty batch");
-  const auto out = Node::apply(h, gamma, beta, p, eps);
+  const auto out = BatchNormReluDropoutFunction::apply(h, gamma, beta, p, eps);
   return {out[0], out[1], out[2]};
 }
 

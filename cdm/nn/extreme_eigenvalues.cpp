@@ -54,7 +54,7 @@ void solve_any(const torch::Tensor& m, torch::Tensor& values, torch::Tensor* vec
   }
 }
 
-class Node : public torch::autograd::Function<Node> {
+class ExtremeEigenvaluesFunction : public torch::autograd::Function<ExtremeEigenvaluesFunction> {
  public:
   static variable_list forward(AutogradContext* ctx, const torch::Tensor& M) {
     const int64_t n = M.size(-1);
@@ -91,7 +91,7 @@ torch::Tensor extreme_eigenvalues(const torch::Tensor& M) {
     const auto eig = torch::linalg_eigvalsh(M);
     return torch::stack({eig.select(-1, 0), eig.select(-1, M.size(-1) - 1)}, -1);
   }
-  if (torch::GradMode::is_enabled() && M.requires_grad()) return Node::apply(M)[0];
+  if (torch::GradMode::is_enabled() && M.requires_grad()) return ExtremeEigenvaluesFunction::apply(M)[0];
   torch::NoGradGuard no_grad;
   const int64_t n = M.size(-1);
   const auto m = M.reshape({-1, n, n}).contiguous();

@@ -51,7 +51,7 @@ TEST(Registry, ListsEveryAlgorithm) {
 }
 
 TEST(Registry, EveryAlgorithmTrainsAndRoundTripsACheckpoint) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   for (const auto& name : experiments::algorithm_names()) {
     SCOPED_TRACE(name);
     const auto config = short_config(name);
@@ -94,7 +94,7 @@ agents::IterationStats iterate_asked_to_stop(agents::Algorithm& a) {
 std::string stats_without_timings(const agents::IterationStats& s) {
   std::string out = fmt::format("{} {} {}", s.iteration, s.env_steps, s.train_return);
   for (const auto& [name, value] : s.values) {
-    if (!cdm::testing::is_timing_column(name)) out += fmt::format(" {}={}", name, value);
+    if (!cdm::test::is_timing_column(name)) out += fmt::format(" {}={}", name, value);
   }
   return out;
 }
@@ -102,7 +102,7 @@ std::string stats_without_timings(const agents::IterationStats& s) {
 }  // namespace
 
 TEST(Registry, AnIterationStoppedPartWayIsFinishedAsIfUninterrupted) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   for (const std::string name : {"cdm", "sac", "mbpo", "pets", "td3", "ppo", "cpo", "learned_ccm"}) {
     SCOPED_TRACE(name);
     // Iterations of 100 env steps; the fourth starts with the first model fit (warm-up 300) and
@@ -149,7 +149,7 @@ TEST(Registry, AnIterationStoppedPartWayIsFinishedAsIfUninterrupted) {
 }
 
 TEST(Registry, ACheckpointOfOneAlgorithmIsRefusedByAnother) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "sac.pt").string();
   auto sac = experiments::make_algorithm("sac", short_config("sac"), torch::kCPU);
   sac->iterate();

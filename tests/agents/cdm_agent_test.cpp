@@ -139,7 +139,7 @@ TEST(CdmAgent, StabilityWeightLoggedWithEveryKIsTheAppliedOne) {
 }
 
 TEST(CdmAgent, CheckpointRoundTripRestoresEverything) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const std::string path = (dir.path() / "a.pt").string();
   Cdm ca(test::tiny_config());
   auto& a = ca.agent;
@@ -169,7 +169,7 @@ TEST(CdmAgent, CheckpointRoundTripRestoresEverything) {
 }
 
 TEST(CdmAgent, InterruptedCheckpointWriteKeepsThePreviousOne) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const std::string path = (dir.path() / "a.pt").string();
   Cdm a(test::tiny_config());
   for (int i = 0; i < 3; ++i) a->iterate();
@@ -191,7 +191,7 @@ TEST(CdmAgent, InterruptedCheckpointWriteKeepsThePreviousOne) {
 }
 
 TEST(CdmAgent, CorruptOrMismatchedCheckpointIsAClearError) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const std::string path = (dir.path() / "a.pt").string();
   Cdm a(test::tiny_config());
   a->iterate();
@@ -237,7 +237,7 @@ TEST(CdmAgent, TrainsAndResumesOnTheGpu_CUDA) {
   const torch::Device cuda(torch::kCUDA, 0);
   auto config = test::tiny_config();
   config.device = "cuda";
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const std::string path = (dir.path() / "gpu.pt").string();
   Cdm ca(config, cuda);
   agents::IterationStats s;

@@ -28,7 +28,7 @@ using test::error_of;
 namespace {
 
 // x' = A x + B u closed by u = K x, in forward mode (one member).
-struct LinearLoop {
+struct LinearFeedbackLoop {
   torch::Tensor A, B, K;
   contraction::DynamicsTangent f() const {
     return [A = A, B = B](const torch::Tensor& x, const torch::Tensor& u, const torch::Tensor& dx,
@@ -93,7 +93,7 @@ std::vector<torch::Tensor> all_state(LearnedCcm& a) {
 
 TEST(LearnedCcmCondition, LinearSystemGivesTheHandComputedMatrix) {
   seed_torch(0);
-  const LinearLoop sys{torch::tensor({{1.0, 0.1}, {-0.2, 0.9}}), torch::tensor({{0.0}, {0.1}}),
+  const LinearFeedbackLoop sys{torch::tensor({{1.0, 0.1}, {-0.2, 0.9}}), torch::tensor({{0.0}, {0.1}}),
                        torch::tensor({{-1.0, -0.5}})};
   const auto x = torch::randn({32, 2}) * 2;
   const auto lin = closed_loop_jacobian(sys.f(), sys.pi(), x);
@@ -128,7 +128,7 @@ TEST(LearnedCcmCondition, HingeIsZeroForAContractingLoopAndPositiveForAnExpandin
   const auto x = torch::randn({64, 3});
   const auto zero = torch::zeros({1, 3});
   for (const double rate : {0.5, 1.2}) {
-    const LinearLoop sys{rate * torch::eye(3), torch::zeros({3, 1}), zero};
+    const LinearFeedbackLoop sys{rate * torch::eye(3), torch::zeros({3, 1}), zero};
     const auto t = ccm_terms(metric, closed_loop_jacobian(sys.f(), sys.pi(), x), x, ccm(alpha, margin));
     // C = (rate² − α²)·I, so zᵀ(C + εI)z = rate² − α² + ε for every unit z.
     const double expected = std::max(0.0, rate * rate - alpha * alpha + margin);
@@ -137,7 +137,7 @@ TEST(LearnedCcmCondition, HingeIsZeroForAContractingLoopAndPositiveForAnExpandin
     EXPECT_EQ(t.bound_loss.item<double>(), 0.0);  // W = I ⪯ w_ub·I
   }
   // A contraction slower than the margin asks for: ρ² − α² + ε > 0 although ρ < α.
-  const LinearLoop slow{0.945 * torch::eye(3), torch::zeros({3, 1}), zero};
+  const LinearFeedbackLoop slow{0.945 * torch::eye(3), torch::zeros({3, 1}), zero};
   const auto t = ccm_terms(metric, closed_loop_jacobian(slow.f(), slow.pi(), x), x, ccm(alpha, margin));
   EXPECT_GT(t.condition_loss.item<double>(), 0.0);
   EXPECT_EQ(t.violation_fraction.item<double>(), 0.0);
@@ -147,7 +147,7 @@ TEST(LearnedCcmCondition, BoundHingeMeasuresTheExcessOverWub) {
   seed_torch(2);
   auto metric = constant_metric(2, 1.0, 4.0);  // W = 17·I
   const auto x = torch::randn({16, 2});
-  const LinearLoop sys{0.5 * torch::eye(2), torch::zeros({2, 1}), torch::zeros({1, 2})};
+  const LinearFeedbackLoop sys{0.5 * torch::eye(2), torch::zeros({2, 1}), torch::zeros({1, 2})};
   const auto t = ccm_terms(metric, closed_loop_jacobian(sys.f(), sys.pi(), x), x, ccm(0.95, 0.0));
   EXPECT_NEAR(t.bound_loss.item<double>(), 17.0 - metric->config().w_ub, 1e-4);
 }
@@ -156,7 +156,7 @@ TEST(LearnedCcmCondition, MetricLearnsToCertifyAStableLoopThatIsNotContractingIn
   // A_cl = [[0.8, 1], [0, 0.8]]: spectral radius 0.8 < α = 0.95 but ‖A_cl‖ ≈ 1.44, so W = I fails;
   // W = 5·diag(1, 0.04) certifies it within the bounds (‖T⁻¹A_cl T‖ ≈ 0.91 for T = diag(1, 0.2)).
   seed_torch(3);
-  const LinearLoop sys{torch::tensor({{0.8, 1.0}, {0.0, 0.8}}), torch::zeros({2, 1}), torch::zeros({1, 2})};
+  const LinearFeedbackLoop sys{torch::tensor({{0.8, 1.0}, {0.0, 0.8}}), torch::zeros({2, 1}), torch::zeros({1, 2})};
   DualMetricConfig mc;
   mc.hidden = 32;
   DualMetric metric(2, mc);
@@ -327,7 +327,7 @@ TEST(LearnedCcm, ZeroBetaLeavesThePolicyTermOut) {
 }
 
 TEST(LearnedCcm, CheckpointRoundTripRestoresEverything) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const std::string path = (dir.path() / "a.pt").string();
   Agent ca(tiny());
   auto& a = ca.agent;

@@ -13,11 +13,11 @@ using namespace cdm::contraction;
 namespace {
 
 // x' = A x (the controller acts with u = 0 and the model ignores it): one combined member.
-struct LinearLoop {
+struct ZeroInputLinearLoop {
   torch::Tensor A;
   Dynamics f;
   Controller pi;
-  explicit LinearLoop(torch::Tensor a) : A(std::move(a)) {
+  explicit ZeroInputLinearLoop(torch::Tensor a) : A(std::move(a)) {
     f = [A = A](const torch::Tensor& x, const torch::Tensor& u) {
       return (torch::matmul(x, A.t().to(x.scalar_type())) + 0 * u.sum(-1, true)).unsqueeze(0);
     };
@@ -68,7 +68,7 @@ TEST(Certificate, WorstCaseGainIsTheGeneralisedEigenvalueInClosedForm) {
 TEST(Certificate, LinearSystemWithAKnownMetricIsCertifiedEverywhere) {
   seed_torch(1);
   // Contracting under diag(1, 100) at rate sqrt(0.372) ≈ 0.61, not under the identity (gain 4.49).
-  LinearLoop loop(torch::tensor({{0.5, 2.0}, {0.0, 0.5}}, torch::kDouble));
+  ZeroInputLinearLoop loop(torch::tensor({{0.5, 2.0}, {0.0, 0.5}}, torch::kDouble));
   const auto M = torch::tensor({{1.0, 0.0}, {0.0, 100.0}}, torch::kDouble);
   const auto states = torch::randn({3000, 2}, torch::kDouble);
   OneStepOptions o;
@@ -86,7 +86,7 @@ TEST(Certificate, LinearSystemWithAKnownMetricIsCertifiedEverywhere) {
   EXPECT_EQ(euclid.sampled_worst.value, 0.0);  // 32 directions always include an expanding one
   EXPECT_GT(euclid.random_direction.value, 0.0);
   // An expanding system fails everywhere, in every direction.
-  LinearLoop expanding(1.2 * torch::eye(2, torch::kDouble));
+  ZeroInputLinearLoop expanding(1.2 * torch::eye(2, torch::kDouble));
   const auto e = one_step_certificate(constant_metric(M), expanding.f, expanding.pi, {}, states, o);
   EXPECT_EQ(e.random_direction.value, 0.0);
   EXPECT_EQ(e.exact_worst.value, 0.0);
@@ -95,7 +95,7 @@ TEST(Certificate, LinearSystemWithAKnownMetricIsCertifiedEverywhere) {
 
 TEST(Certificate, ModelDecayFollowsTheAnalyticRate) {
   seed_torch(2);
-  LinearLoop loop(0.7 * torch::eye(3, torch::kDouble));
+  ZeroInputLinearLoop loop(0.7 * torch::eye(3, torch::kDouble));
   const auto decay = model_energy_decay({}, loop.f, loop.pi, {}, torch::randn({50, 3}, torch::kDouble), 10);
   ASSERT_EQ(decay.size(), 11u);
   for (size_t t = 0; t < decay.size(); ++t) EXPECT_NEAR(decay[t], std::pow(0.49, t), 1e-9 * std::pow(0.49, t)) << t;

@@ -25,7 +25,7 @@ std::string read(const fs::path& p) {
 }  // namespace
 
 TEST(AtomicFile, ReplacesTheFileAndLeavesNoTemporary) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "a.txt").string();
   write_text_atomic(path, "one");
   write_text_atomic(path, "two");
@@ -34,7 +34,7 @@ TEST(AtomicFile, ReplacesTheFileAndLeavesNoTemporary) {
 }
 
 TEST(AtomicFile, AFailedWriteKeepsTheOldFileAndNamesIt) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "a.txt").string();
   write_text_atomic(path, "old");
   try {
@@ -54,7 +54,7 @@ TEST(AtomicFile, AFailedWriteKeepsTheOldFileAndNamesIt) {
 
 TEST(AtomicFile, AFullDiskIsAnErrorNamingTheFileAndKeepsTheOldContent) {
   // RLIMIT_FSIZE makes writes past 64 KiB fail with EFBIG, as a full disk fails them with ENOSPC.
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "big.bin").string();
   write_text_atomic(path, "old");
   struct rlimit old_limit {};

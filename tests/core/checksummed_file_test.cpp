@@ -23,7 +23,7 @@ std::string error_reading(const std::string& path) {
 }  // namespace
 
 TEST(ChecksummedFile, RoundTripsAndReadsUnframedFilesAsTheyAre) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "f").string();
   const std::string payload("a\0b payload", 11);
   write_text_atomic(path, checksummed(payload, "TESTMAG1"));
@@ -37,7 +37,7 @@ TEST(ChecksummedFile, RoundTripsAndReadsUnframedFilesAsTheyAre) {
 }
 
 TEST(ChecksummedFile, AFlippedByteOrATruncationIsRefusedNamingTheFile) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "ckpt.pt").string();
   const std::string framed = checksummed(std::string(1000, 'z'), "TESTMAG1");
   auto flipped = framed;

@@ -111,7 +111,7 @@ TEST(Config, ValidateRunsOnEverySection) {
 }
 
 TEST(Config, FileErrorsNameTheFile) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   Outer c;
   EXPECT_THAT(error_of([&] { load_file(c, (dir.path() / "missing.yaml").string()); }),
               HasSubstr("cannot be opened"));
@@ -123,7 +123,7 @@ TEST(Config, FileErrorsNameTheFile) {
 }
 
 TEST(Config, ARepeatedKeyIsAnErrorNamingTheKeyAndBothLines) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   Outer c;
   const auto twice = dir.write("twice.yaml", "steps: 5\ninner:\n  alpha: 0.5\n  n: 2\n  alpha: 0.7\n");
   EXPECT_THAT(error_of([&] { load_file(c, twice); }),
@@ -135,7 +135,7 @@ TEST(Config, ARepeatedKeyIsAnErrorNamingTheKeyAndBothLines) {
 // Found by fuzz/config_fuzz.cpp: a key that is a sequence or a mapping escaped as yaml-cpp's
 // bad-conversion exception and terminated the program.
 TEST(Config, AKeyThatIsNotANameIsAConfigError) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   Outer c;
   const auto seq = dir.write("seq.yaml", "[]:\n");
   EXPECT_THAT(error_of([&] { load_file(c, seq); }), HasSubstr(seq + ": line 1: a config key must be a name"));

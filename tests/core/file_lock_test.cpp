@@ -15,7 +15,7 @@ using namespace cdm;
 namespace fs = std::filesystem;
 
 TEST(FileLock, ASecondHolderIsRefusedWithTheFirstsPid) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "lock").string();
   FileLock first(path);
   try {
@@ -28,14 +28,14 @@ TEST(FileLock, ASecondHolderIsRefusedWithTheFirstsPid) {
 }
 
 TEST(FileLock, IsFreeAgainOnceReleased) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "lock").string();
   { FileLock first(path); }
   EXPECT_NO_THROW(FileLock again(path));
 }
 
 TEST(FileLock, TheLockOfADeadProcessDoesNotBlock) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "lock").string();
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);

@@ -168,7 +168,7 @@ TEST(ReplayBuffer, EmptySampleAndBadIndicesThrow) {
 }
 
 TEST(ReplayBuffer, SaveLoadRoundTripIsBitwise) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   ReplayBuffer buf(kObs, kAct, 16);
   for (int i = 0; i < 21; ++i) add(buf, i);
   const auto path = (dir.path() / "replay.pt").string();
@@ -217,7 +217,7 @@ TEST(ReplayBuffer, LoadIntoAnotherCapacityKeepsInsertionOrder) {
 }
 
 TEST(ReplayBuffer, LoadOfOtherDimsIsAClearError) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   ReplayBuffer buf(kObs, kAct, 8);
   for (int i = 0; i < 5; ++i) add(buf, i);
   const auto path = (dir.path() / "replay.pt").string();

@@ -195,7 +195,7 @@ TEST(HalfCheetah, NeverTerminatesAndTouchesOnlyTheFloor) {
     }
   }
   EXPECT_GT(contacts, 100);
-  const auto t = testing::collect_transitions(env, 50, 1, 50);
+  const auto t = test::collect_transitions(env, 50, 1, 50);
   EXPECT_FALSE(env.terminated(t.next_obs).any().item<bool>());
 }
 
@@ -247,7 +247,7 @@ TEST(HalfCheetah, Version5IsIdentical) {
 // velocity-only estimates.
 TEST(HalfCheetah, BatchedRewardApproximatesStepWithAMeasuredError) {
   HalfCheetah env;
-  const auto t = testing::collect_transitions(env, 5000, 12, 1000);
+  const auto t = test::collect_transitions(env, 5000, 12, 1000);
   const auto est = env.reward(t.obs, t.act, t.next_obs);
   const auto err = (est - t.reward).abs();
   const auto ctrl = 0.1 * (t.act * t.act).sum(1);

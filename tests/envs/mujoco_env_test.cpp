@@ -290,7 +290,7 @@ TEST_P(MujocoTask, SetStateRoundTripsAndStepsFromTheGivenState) {
 
 TEST_P(MujocoTask, BatchedRewardInFloat32FollowsFloat64) {
   auto env = make();
-  const auto t = testing::collect_transitions(*env, 400, 8, 100);
+  const auto t = test::collect_transitions(*env, 400, 8, 100);
   const auto r64 = env->reward(t.obs, t.act, t.next_obs);
   const auto r32 = env->reward(t.obs.to(torch::kFloat), t.act.to(torch::kFloat), t.next_obs.to(torch::kFloat));
   EXPECT_EQ(r32.scalar_type(), torch::kFloat);
@@ -309,7 +309,7 @@ INSTANTIATE_TEST_SUITE_P(All, MujocoTask,
                          case_name);
 
 TEST(MujocoCli, EnvsListsTheMujocoTasks) {
-  const auto r = testing::run_cli({"envs"});
+  const auto r = test::run_cli({"envs"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, ContainsRegex("reacher +11 +2 +8 +50  \\[-1, 1\\]"));
   EXPECT_THAT(r.out, ContainsRegex("half_cheetah +17 +6 +18 +1000  \\[-1, 1\\]"));
@@ -334,7 +334,7 @@ std::string state_row(int t, const StepResult& r, const std::vector<double>& s) 
 }
 
 TEST(MujocoCli, RolloutRandomMatchesTheEnvironment) {
-  const auto r = testing::run_cli({"rollout", "--env", "walker2d", "--random", "5", "--seed", "0"});
+  const auto r = test::run_cli({"rollout", "--env", "walker2d", "--random", "5", "--seed", "0"});
   ASSERT_EQ(r.code, 0) << r.err;
   auto env = make_env("walker2d");
   env->reset(0);
@@ -355,7 +355,7 @@ TEST(MujocoCli, RolloutInitStateTakesQposThenQvel) {
                                     1.0, 0.0, 0.0, 0.0,  0.0,  0.0, 0.0,  0.0,  0.0};
   std::string arg;
   for (double v : init) arg += (arg.empty() ? "" : ",") + fmt::format("{}", v);
-  const auto r = testing::run_cli({"rollout", "--env", "walker2d", "--random", "3", "--seed", "4", "--init-state", arg});
+  const auto r = test::run_cli({"rollout", "--env", "walker2d", "--random", "3", "--seed", "4", "--init-state", arg});
   ASSERT_EQ(r.code, 0) << r.err;
   auto env = make_env("walker2d");
   env->reset(4);
@@ -368,18 +368,18 @@ TEST(MujocoCli, RolloutInitStateTakesQposThenQvel) {
   }
   EXPECT_THAT(r.out, HasSubstr(expected));
 
-  const auto bad = testing::run_cli({"rollout", "--env", "walker2d", "--random", "3", "--init-state", "0,1.25,0"});
+  const auto bad = test::run_cli({"rollout", "--env", "walker2d", "--random", "3", "--init-state", "0,1.25,0"});
   EXPECT_NE(bad.code, 0);
   EXPECT_THAT(bad.err, HasSubstr("3 values given, walker2d needs 18 (qpos (9 values) then qvel (9 values))"));
 }
 
 TEST(MujocoCli, RolloutResetNoiseZeroStartsAtQpos0) {
-  testing::TempDir dir;
+  test::TempDir dir;
   const auto actions = dir.write("a.csv", "0.1,0.2\n-0.3,0.4\n");
   // The arm starts at rest at qpos0 for every seed; only the sampled target differs,
   // and it does not influence the arm.
-  const auto a = testing::run_cli({"rollout", "--env", "reacher", "--actions", actions, "--reset-noise", "0", "--seed", "1"});
-  const auto b = testing::run_cli({"rollout", "--env", "reacher", "--actions", actions, "--reset-noise", "0", "--seed", "2"});
+  const auto a = test::run_cli({"rollout", "--env", "reacher", "--actions", actions, "--reset-noise", "0", "--seed", "1"});
+  const auto b = test::run_cli({"rollout", "--env", "reacher", "--actions", actions, "--reset-noise", "0", "--seed", "2"});
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
   Reacher env;

@@ -269,7 +269,7 @@ TEST(Reacher, BatchedRewardEqualsStep) {
     EnvOptions o;
     o.version = version;
     Reacher env(o);
-    const auto t = testing::collect_transitions(env, 2000, 21, 50, 1.5);
+    const auto t = test::collect_transitions(env, 2000, 21, 50, 1.5);
     EXPECT_TRUE(torch::equal(env.reward(t.obs, t.act, t.next_obs), t.reward)) << "v" << version;
     EXPECT_FALSE(env.terminated(t.next_obs).any().item<bool>());
     EXPECT_FALSE(t.terminated.any().item<bool>());

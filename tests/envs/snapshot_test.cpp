@@ -103,10 +103,9 @@ TEST(EnvSnapshotRecord, AnotherEnvironmentsOrADamagedRecordIsRefused) {
   auto r = snapshot_bytes(*reacher);
   // Rename it so that the name check passes and the data sizes are what is compared.
   const std::string from = "reacher", to = "half_cheetah";
-  std::vector<uint8_t> renamed;
   const uint32_t length = static_cast<uint32_t>(to.size());
-  renamed.insert(renamed.end(), reinterpret_cast<const uint8_t*>(&length),
-                 reinterpret_cast<const uint8_t*>(&length) + sizeof length);
+  std::vector<uint8_t> renamed(sizeof length);
+  std::memcpy(renamed.data(), &length, sizeof length);
   renamed.insert(renamed.end(), to.begin(), to.end());
   renamed.insert(renamed.end(), r.begin() + static_cast<long>(sizeof(uint32_t) + from.size()), r.end());
   try {

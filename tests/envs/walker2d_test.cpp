@@ -327,7 +327,7 @@ TEST(Walker2d, BatchedRewardApproximatesStepWithAMeasuredError) {
     EnvOptions o;
     o.version = version;
     Walker2d env(o);
-    const auto t = testing::collect_transitions(env, 5000, 31, 1000);
+    const auto t = test::collect_transitions(env, 5000, 31, 1000);
     ASSERT_GT(t.episodes, 20);  // many terminations
     EXPECT_TRUE(torch::equal(env.terminated(t.next_obs), t.terminated));
     const auto est = env.reward(t.obs, t.act, t.next_obs);

@@ -107,18 +107,18 @@ TEST(BenchReport, MarkdownHoldsTheRatiosThatTheResultsSupport) {
 }
 
 TEST(Cli, BenchReportErrorsNameTheFile) {
-  cdm::testing::TempDir dir;
-  const auto missing = cdm::testing::run_cli({"bench-report", "--results", (dir.path() / "none.json").string()});
+  cdm::test::TempDir dir;
+  const auto missing = cdm::test::run_cli({"bench-report", "--results", (dir.path() / "none.json").string()});
   EXPECT_EQ(missing.code, 1);
   EXPECT_THAT(missing.err, HasSubstr("none.json"));
   const auto path = dir.path() / "bad.json";
   { std::ofstream(path) << "{not json"; }
-  const auto bad = cdm::testing::run_cli({"bench-report", "--results", path.string()});
+  const auto bad = cdm::test::run_cli({"bench-report", "--results", path.string()});
   EXPECT_EQ(bad.code, 1);
   EXPECT_THAT(bad.err, HasSubstr("not valid JSON"));
   const auto good_path = dir.path() / "ok.json";
   { std::ofstream(good_path) << sample_results().dump(); }
-  const auto ok = cdm::testing::run_cli({"bench-report", "--results", good_path.string()});
+  const auto ok = cdm::test::run_cli({"bench-report", "--results", good_path.string()});
   EXPECT_EQ(ok.code, 0) << ok.err;
   EXPECT_THAT(ok.out, HasSubstr("| benchmark | time (ms) | items/s |"));
 }

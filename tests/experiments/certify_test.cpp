@@ -63,7 +63,7 @@ void expect_proportion(const nlohmann::json& p, int64_t samples) {
 }  // namespace
 
 TEST(Certify, CdmRunGetsEveryPartOfTheCertificate) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = train_tiny(tmp.path() / "run", "cdm");
   const auto c = experiments::certify_run(dir.string(), small_options());
   ASSERT_TRUE(fs::exists(dir / "certificate.json"));
@@ -94,7 +94,7 @@ TEST(Certify, CdmRunGetsEveryPartOfTheCertificate) {
 }
 
 TEST(Certify, SacRunIsCertifiedUnderTheEuclideanMetricWithoutModelParts) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = train_tiny(tmp.path() / "run", "sac");
   experiments::certify_run(dir.string(), small_options());
   const auto j = read_json(dir / "certificate.json");
@@ -107,17 +107,17 @@ TEST(Certify, SacRunIsCertifiedUnderTheEuclideanMetricWithoutModelParts) {
 }
 
 TEST(Certify, CommandPrintsTheTableAndRejectsBadInput) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = train_tiny(tmp.path() / "run", "cdm");
-  auto r = cdm::testing::run_cli({"certify", "--run", dir.string(), "--samples", "100", "--horizon", "5",
+  auto r = cdm::test::run_cli({"certify", "--run", dir.string(), "--samples", "100", "--horizon", "5",
                                   "--basin-starts", "10", "--pairs", "5"});
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("basin, reset width x2"));
   EXPECT_THAT(r.out, HasSubstr("certificate.json"));
-  r = cdm::testing::run_cli({"certify", "--run", (tmp.path() / "missing").string()});
+  r = cdm::test::run_cli({"certify", "--run", (tmp.path() / "missing").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("not a run directory"));
-  r = cdm::testing::run_cli({"certify", "--run", dir.string(), "--samples", "0"});
+  r = cdm::test::run_cli({"certify", "--run", dir.string(), "--samples", "0"});
   EXPECT_NE(r.code, 0);
 }
 
@@ -134,23 +134,23 @@ TEST(Certify, GoalSetsNameTheirEquilibria) {
 }
 
 TEST(Eval, ObservationAndModelNoise) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = train_tiny(tmp.path() / "run", "cdm");
-  const auto clean = cdm::testing::run_cli({"eval", "--run", dir.string(), "--episodes", "2"});
+  const auto clean = cdm::test::run_cli({"eval", "--run", dir.string(), "--episodes", "2"});
   ASSERT_EQ(clean.code, 0) << clean.err;
-  const auto noisy = cdm::testing::run_cli({"eval", "--run", dir.string(), "--episodes", "2", "--obs-noise", "0.5"});
+  const auto noisy = cdm::test::run_cli({"eval", "--run", dir.string(), "--episodes", "2", "--obs-noise", "0.5"});
   ASSERT_EQ(noisy.code, 0) << noisy.err;
   EXPECT_THAT(noisy.out, HasSubstr("observation noise 0.5 std"));
   // The same start states, perturbed observations: other returns.
   EXPECT_NE(returned(clean.out), returned(noisy.out));
-  const auto model = cdm::testing::run_cli({"eval", "--run", dir.string(), "--model-noise", "0.1"});
+  const auto model = cdm::test::run_cli({"eval", "--run", dir.string(), "--model-noise", "0.1"});
   EXPECT_EQ(model.code, 1);
   EXPECT_THAT(model.err, HasSubstr("acts without its model"));
   EXPECT_THAT(model.err, HasSubstr("--set model.noise=0.1"));
 }
 
 TEST(Certify, LearnedCcmIsCertifiedUnderTheInverseOfItsDualMetric) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = train_tiny(tmp.path() / "run", "learned_ccm");
   auto cfg = experiments::load_run_config(dir.string());
   const auto agent = experiments::make_algorithm(cfg.algo, cfg, torch::kCPU);

@@ -6,7 +6,7 @@
 #include "tests/support/run_cli.h"
 #include "tests/support/temp_dir.h"
 
-namespace cdm::testing {
+namespace cdm::test {
 namespace {
 
 using ::testing::HasSubstr;
@@ -108,4 +108,4 @@ TEST(Cli, RolloutBadInputNamesTheProblem) {
 }
 
 }  // namespace
-}  // namespace cdm::testing
+}  // namespace cdm::test

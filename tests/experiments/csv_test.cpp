@@ -55,7 +55,7 @@ TEST(Csv, AFirstLineWithABadValueIsAnErrorNotAHeader) {
 }
 
 TEST(Csv, AFileWithoutRowsOrADirectoryIsAnError) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto path = (dir.path() / "actions.csv").string();
   const auto file_error = [&](const std::string& text) {
     { std::ofstream(path) << text; }

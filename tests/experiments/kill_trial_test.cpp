@@ -24,8 +24,10 @@
 #include "experiments/run.h"
 #include "tests/support/metrics_rows.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/read_file.h"
 
 using namespace cdm;
+using cdm::test::read_file;
 namespace fs = std::filesystem;
 
 namespace {
@@ -58,13 +60,6 @@ int wait_for(pid_t pid) {
   int status = 0;
   ::waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // The checkpoint a killed process left, loaded into the run's algorithm (throws if it does not load).
@@ -141,8 +136,8 @@ TrialResult kill_trial(const fs::path& dir, const std::vector<std::string>& trai
       ADD_FAILURE() << "after kill " << r.kills << ", the checkpoint does not load: " << e.what();
     }
   }
-  EXPECT_EQ(cdm::testing::metrics_without_timings(killed / "metrics.csv"),
-            cdm::testing::metrics_without_timings(whole / "metrics.csv"));
+  EXPECT_EQ(cdm::test::metrics_without_timings(killed / "metrics.csv"),
+            cdm::test::metrics_without_timings(whole / "metrics.csv"));
   const auto a = nlohmann::json::parse(read_file(whole / "summary.json"));
   const auto b = nlohmann::json::parse(read_file(killed / "summary.json"));
   EXPECT_EQ(b["status"], "finished");
@@ -154,7 +149,7 @@ TrialResult kill_trial(const fs::path& dir, const std::vector<std::string>& trai
 }  // namespace
 
 TEST(SlowReliability, RunsKilledAtRandomMomentsResumeToTheUninterruptedMetrics) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   // CDM on Pendulum: collection, model and metric training, SAC updates, 100-step iterations that
   // end mid-episode, a checkpoint after each.
   fs::create_directories(tmp.path() / "cdm");

@@ -45,7 +45,7 @@ nlohmann::json train(const std::vector<std::string>& args, const fs::path& out) 
   std::vector<std::string> cli{"train"};
   cli.insert(cli.end(), args.begin(), args.end());
   cli.insert(cli.end(), {"--out", out.string()});
-  const auto r = cdm::testing::run_cli(cli);
+  const auto r = cdm::test::run_cli(cli);
   EXPECT_EQ(r.code, 0) << r.err;
   return read_summary(out);
 }
@@ -63,7 +63,7 @@ nlohmann::json train(const std::vector<std::string>& args, const fs::path& out) 
 TEST(Learning, ShortPendulumRunImprovesOverTheUntrainedPolicy) {
   std::vector<double> finals, gains;
   for (const char* seed : {"0", "1", "2", "3", "4"}) {
-    cdm::testing::TempDir dir;
+    cdm::test::TempDir dir;
     const auto s = train({"--env", "pendulum", "--algo", "cdm", "--steps", "3000", "--seed", seed,
                           "--set", "schedule.warmup_steps=500", "--set", "schedule.iteration_steps=500",
                           "--set", "schedule.updates_per_step=3", "--set", "schedule.model_updates=100",
@@ -87,7 +87,7 @@ TEST(Learning, ShortPendulumRunImprovesOverTheUntrainedPolicy) {
 namespace {
 
 void expect_pendulum_solved(const char* seed, const char* algo = "cdm") {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto s = train({"--env", "pendulum", "--algo", algo, "--steps", "15000", "--seed", seed}, dir.path() / "run");
   EXPECT_GE(s["final_eval_return"].get<double>(), -200.0) << "seed " << seed;
 }
@@ -107,7 +107,7 @@ TEST(SlowLearning, PendulumLearnedCcmSeed2) { expect_pendulum_solved("2", "learn
 
 // `cdm train --env cartpole_continuous --algo cdm --steps 5000` reaches the maximum return, 200.
 TEST(SlowLearning, CartpoleCdmReachesTheMaximum) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto s = train({"--env", "cartpole_continuous", "--algo", "cdm", "--steps", "5000"}, dir.path() / "run");
   EXPECT_GE(s["best_eval_return"].get<double>(), 200.0 - 1e-9);
 }
@@ -117,7 +117,7 @@ TEST(SlowLearning, CartpoleCdmReachesTheMaximum) {
 TEST(SlowLearning, CartpoleCdmFourOfSeeds0To4ReachTheMaximum) {
   int reached = 0;
   for (const char* seed : {"0", "1", "2", "3", "4"}) {
-    cdm::testing::TempDir dir;
+    cdm::test::TempDir dir;
     const auto s = train({"--env", "cartpole_continuous", "--algo", "cdm", "--steps", "5000", "--seed", seed},
                          dir.path() / "run");
     if (s["best_eval_return"].get<double>() >= 200.0 - 1e-9) ++reached;
@@ -129,7 +129,7 @@ namespace {
 
 // `cdm train --env ENV --algo ALGO --steps N --seed S` (default preset): the summary's `key`.
 double trained(const char* key, const char* env, const char* algo, const char* steps, const char* seed) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const auto s = train({"--env", env, "--algo", algo, "--steps", steps, "--seed", seed}, dir.path() / "run");
   return s[key].get<double>();
 }
@@ -190,7 +190,7 @@ TEST(SlowLearning, CartpolePpoSeed2) {
 // CPO on Pendulum with its |θ̇| cost (budget cpo.cost_limit = 8 per episode in its preset) ends
 // within the budget (+20 %) after 200,000 env steps, while PPO's policy on the same task exceeds it.
 TEST(SlowLearning, PendulumCpoKeepsTheBudgetThatPpoExceeds) {
-  cdm::testing::TempDir dir;
+  cdm::test::TempDir dir;
   const std::vector<std::string> common{"--env", "pendulum", "--steps", "200000", "--seed", "0", "--set", "env.cost=true"};
   auto with = [&](const char* algo) {
     auto args = common;

@@ -22,8 +22,10 @@
 #include "tests/support/run_cli.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/tiny_config.h"
+#include "tests/support/read_file.h"
 
 using namespace cdm;
+using cdm::test::read_file;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
@@ -54,17 +56,10 @@ experiments::RunOptions quiet_options(const fs::path& dir) {
   return o;
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
 TEST(TrainRun, WritesTheRunDirectory) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = tmp.path() / "run";
   auto o = quiet_options(dir);
   auto cfg = test::tiny_config();
@@ -93,7 +88,7 @@ TEST(TrainRun, WritesTheRunDirectory) {
 }
 
 TEST(TrainRun, ResumeContinuesMetricsWithoutDuplicates) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = tmp.path() / "run";
   auto o = quiet_options(dir);
   auto cfg = test::tiny_config();
@@ -119,9 +114,9 @@ TEST(TrainRun, ResumeContinuesMetricsWithoutDuplicates) {
 }
 
 TEST(Cli, TrainAndEval) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = (tmp.path() / "run").string();
-  const auto r = cdm::testing::run_cli({"train", "--env", "pendulum", "--steps", "400", "--seed", "3", "--out", dir, "--set",
+  const auto r = cdm::test::run_cli({"train", "--env", "pendulum", "--steps", "400", "--seed", "3", "--out", dir, "--set",
                           "schedule.warmup_steps=300", "--set", "schedule.iteration_steps=200", "--set",
                           "schedule.updates_per_step=1", "--set", "schedule.model_updates=3", "--set",
                           "schedule.metric_updates=3", "--set", "schedule.rollout_batch=50", "--set",
@@ -130,49 +125,49 @@ TEST(Cli, TrainAndEval) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("final evaluation"));
   EXPECT_THAT(r.out, HasSubstr(dir));
-  const auto e = cdm::testing::run_cli({"eval", "--run", dir, "--episodes", "2"});
+  const auto e = cdm::test::run_cli({"eval", "--run", dir, "--episodes", "2"});
   ASSERT_EQ(e.code, 0) << e.err;
   EXPECT_THAT(e.out, HasSubstr("400 env steps"));
   EXPECT_THAT(e.out, HasSubstr("over 2 episodes"));
   EXPECT_THAT(e.out, ::testing::Not(HasSubstr("cost")));
   // The saved policy under the environment's constraint, and a bad override.
-  const auto c = cdm::testing::run_cli({"eval", "--run", dir, "--episodes", "2", "--set", "env.cost=true"});
+  const auto c = cdm::test::run_cli({"eval", "--run", dir, "--episodes", "2", "--set", "env.cost=true"});
   ASSERT_EQ(c.code, 0) << c.err;
   EXPECT_THAT(c.out, HasSubstr("cost "));
   EXPECT_THAT(c.out, HasSubstr("per episode"));
-  const auto bad = cdm::testing::run_cli({"eval", "--run", dir, "--set", "env.cost_threshold=-1"});
+  const auto bad = cdm::test::run_cli({"eval", "--run", dir, "--set", "env.cost_threshold=-1"});
   EXPECT_NE(bad.code, 0);
   EXPECT_THAT(bad.err, HasSubstr("env.cost_threshold"));
 }
 
 TEST(Cli, TrainRejectsBadConfig) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = (tmp.path() / "run").string();
-  auto r = cdm::testing::run_cli({"train", "--env", "pendulum", "--out", dir, "--set", "schedule.nosuch=1"});
+  auto r = cdm::test::run_cli({"train", "--env", "pendulum", "--out", dir, "--set", "schedule.nosuch=1"});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("unknown config key 'schedule.nosuch'"));
   EXPECT_THAT(r.err, HasSubstr("warmup_steps"));
-  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--out", dir, "--set", "contraction.alpha=1.5"});
+  r = cdm::test::run_cli({"train", "--env", "pendulum", "--out", dir, "--set", "contraction.alpha=1.5"});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("contraction.alpha"));
   EXPECT_THAT(r.err, HasSubstr("(0, 1)"));
-  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--out", dir, "--preset", "fast"});
+  r = cdm::test::run_cli({"train", "--env", "pendulum", "--out", dir, "--preset", "fast"});
   EXPECT_THAT(r.err, HasSubstr("unknown preset 'fast'"));
-  r = cdm::testing::run_cli({"eval", "--run", (tmp.path() / "none").string()});
+  r = cdm::test::run_cli({"eval", "--run", (tmp.path() / "none").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("not a run directory"));
   // A setting the algorithm refuses when it is made: no run directory is left behind.
-  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--algo", "cpo", "--out", dir, "--set", "env.cost=false"});
+  r = cdm::test::run_cli({"train", "--env", "pendulum", "--algo", "cpo", "--out", dir, "--set", "env.cost=false"});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("env.cost"));
-  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--out", dir, "--set", "env.cost_threshold=-2"});
+  r = cdm::test::run_cli({"train", "--env", "pendulum", "--out", dir, "--set", "env.cost_threshold=-2"});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("env.cost_threshold"));
   EXPECT_FALSE(fs::exists(dir));
 }
 
 TEST(Readme, DocumentsEveryConfigKey) {
-  const auto tables = cdm::testing::run_cli({"config", "--markdown"});
+  const auto tables = cdm::test::run_cli({"config", "--markdown"});
   ASSERT_EQ(tables.code, 0) << tables.err;
   for (const auto& algo : experiments::algorithm_names()) {
     EXPECT_THAT(tables.out, HasSubstr("`--algo " + algo + "`"));
@@ -183,7 +178,7 @@ TEST(Readme, DocumentsEveryConfigKey) {
 }
 
 TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = tmp.path() / "run";
   auto o = quiet_options(dir);
   auto cfg = test::tiny_config();
@@ -212,54 +207,54 @@ TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {
 }
 
 TEST(Cli, AlgorithmsAreChosenByNameAndOwnTheirSettings) {
-  const auto algos = cdm::testing::run_cli({"algos"});
+  const auto algos = cdm::test::run_cli({"algos"});
   ASSERT_EQ(algos.code, 0) << algos.err;
   EXPECT_THAT(algos.out, HasSubstr("cdm "));
   EXPECT_THAT(algos.out, HasSubstr("sac "));
   // Only what applies: SAC has no model, metric or contraction sections.
-  const auto sac = cdm::testing::run_cli({"config", "--algo", "sac"});
+  const auto sac = cdm::test::run_cli({"config", "--algo", "sac"});
   ASSERT_EQ(sac.code, 0) << sac.err;
   EXPECT_THAT(sac.out, HasSubstr("algo: \"sac\""));
   EXPECT_THAT(sac.out, HasSubstr("sac:"));
   EXPECT_THAT(sac.out, ::testing::Not(HasSubstr("model:")));
   EXPECT_THAT(sac.out, ::testing::Not(HasSubstr("contraction:")));
-  const auto cdm_paper = cdm::testing::run_cli({"config", "--algo", "cdm", "--preset", "paper"});
+  const auto cdm_paper = cdm::test::run_cli({"config", "--algo", "cdm", "--preset", "paper"});
   ASSERT_EQ(cdm_paper.code, 0) << cdm_paper.err;
   EXPECT_THAT(cdm_paper.out, HasSubstr("warmup_steps: 5000"));
   EXPECT_THAT(cdm_paper.out, HasSubstr("model:"));
   // The algorithm may also come from --set or the config file.
-  const auto by_set = cdm::testing::run_cli({"config", "--set", "algo=sac"});
+  const auto by_set = cdm::test::run_cli({"config", "--set", "algo=sac"});
   ASSERT_EQ(by_set.code, 0) << by_set.err;
   EXPECT_THAT(by_set.out, ::testing::Not(HasSubstr("model:")));
 
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto file = (tmp.path() / "sac.yaml").string();
   { std::ofstream(file) << "algo: sac\nsac:\n  tau: 0.02\n"; }
-  const auto by_file = cdm::testing::run_cli({"config", "--config", file});
+  const auto by_file = cdm::test::run_cli({"config", "--config", file});
   ASSERT_EQ(by_file.code, 0) << by_file.err;
   EXPECT_THAT(by_file.out, HasSubstr("tau: 0.02"));
   EXPECT_THAT(by_file.out, ::testing::Not(HasSubstr("model:")));
 
   const auto dir = (tmp.path() / "run").string();
-  auto r = cdm::testing::run_cli({"train", "--env", "pendulum", "--algo", "nosuch", "--out", dir});
+  auto r = cdm::test::run_cli({"train", "--env", "pendulum", "--algo", "nosuch", "--out", dir});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("unknown algorithm 'nosuch'; known algorithms: cdm, sac"));
-  r = cdm::testing::run_cli({"train", "--env", "pendulum", "--algo", "sac", "--out", dir, "--set", "model.members=3"});
+  r = cdm::test::run_cli({"train", "--env", "pendulum", "--algo", "sac", "--out", dir, "--set", "model.members=3"});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("unknown config key 'model'"));
-  r = cdm::testing::run_cli({"config", "--set", "displacement.displacement=jvp"});
+  r = cdm::test::run_cli({"config", "--set", "displacement.displacement=jvp"});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("'displacement.displacement' was renamed: use 'displacement.method'"));
-  r = cdm::testing::run_cli({"config", "--set", "schedule.eval_episodes=3"});
+  r = cdm::test::run_cli({"config", "--set", "schedule.eval_episodes=3"});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("use 'eval.episodes'"));
-  r = cdm::testing::run_cli({"config", "--algo", "sac", "--preset", "fast"});
+  r = cdm::test::run_cli({"config", "--algo", "sac", "--preset", "fast"});
   EXPECT_THAT(r.err, HasSubstr("unknown preset 'fast' for algorithm 'sac'; valid presets: cdm_schedule, efficient, paper"));
   EXPECT_FALSE(fs::exists(dir + "/config.yaml"));
 }
 
 TEST(TrainRun, SacRunDirectoryHasItsOwnColumnsAndResumes) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = tmp.path() / "run";
   auto o = quiet_options(dir);
   auto cfg = test::tiny_config("pendulum", "sac");
@@ -276,7 +271,7 @@ TEST(TrainRun, SacRunDirectoryHasItsOwnColumnsAndResumes) {
 }
 
 TEST(TrainRun, WithTheEnvironmentsCostEveryAlgorithmReportsEvalCost) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   for (const char* algo : {"sac", "ppo", "cpo"}) {
     SCOPED_TRACE(algo);
     const auto dir = tmp.path() / algo;
@@ -317,7 +312,7 @@ TEST(TrainRun, WithTheEnvironmentsCostEveryAlgorithmReportsEvalCost) {
 namespace {
 
 // A tiny CDM run of `steps` env steps trained into `dir` through the command line.
-cdm::testing::CliResult train_tiny(const std::string& dir, int steps, std::vector<std::string> extra = {}) {
+cdm::test::CliResult train_tiny(const std::string& dir, int steps, std::vector<std::string> extra = {}) {
   std::vector<std::string> args{"train", "--env", "pendulum", "--steps", std::to_string(steps), "--seed", "3",
                                 "--out", dir, "--set", "schedule.warmup_steps=200", "--set",
                                 "schedule.iteration_steps=100", "--set", "schedule.model_updates=3", "--set",
@@ -326,13 +321,13 @@ cdm::testing::CliResult train_tiny(const std::string& dir, int steps, std::vecto
                                 "--set", "schedule.batch_size=32", "--set", "model.hidden=16", "--set",
                                 "metric.hidden=8"};
   args.insert(args.end(), extra.begin(), extra.end());
-  return cdm::testing::run_cli(args);
+  return cdm::test::run_cli(args);
 }
 
 }  // namespace
 
 TEST(TrainRun, ASecondWriterIsRefusedWithTheHoldersPid) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = tmp.path() / "run";
   fs::create_directories(dir);
   const std::string config_text = "algo: cdm\nsteps: 123\n";
@@ -352,7 +347,7 @@ TEST(TrainRun, ASecondWriterIsRefusedWithTheHoldersPid) {
 TEST(TrainRun, ADirectoryWithoutACheckpointStartsAfresh) {
   // What a start killed before its first checkpoint leaves: a config, a log, a metrics row, no checkpoint.
   for (const bool resume : {false, true}) {
-    cdm::testing::TempDir tmp;
+    cdm::test::TempDir tmp;
     const auto dir = tmp.path() / "run";
     auto cfg = test::tiny_config();
     cfg.steps = 400;
@@ -372,14 +367,14 @@ TEST(TrainRun, ADirectoryWithoutACheckpointStartsAfresh) {
 }
 
 TEST(Cli, ResumeRefusesFlagsThatWouldChangeTheRun) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = (tmp.path() / "run").string();
   ASSERT_EQ(train_tiny(dir, 300).code, 0);
   const auto config_before = read_file(fs::path(dir) / "config.yaml");
   const auto refused = [&](std::vector<std::string> flags, const std::string& says) {
     std::vector<std::string> args{"train", "--resume", "--out", dir};
     args.insert(args.end(), flags.begin(), flags.end());
-    const auto r = cdm::testing::run_cli(args);
+    const auto r = cdm::test::run_cli(args);
     EXPECT_EQ(r.code, 1) << flags[0];
     EXPECT_THAT(r.err, HasSubstr(says)) << flags[0];
   };
@@ -394,16 +389,16 @@ TEST(Cli, ResumeRefusesFlagsThatWouldChangeTheRun) {
   refused({"--config", yaml}, "eval.episodes: 1 -> 7");
   EXPECT_EQ(read_file(fs::path(dir) / "config.yaml"), config_before);
   // Flags that change nothing are accepted; more steps extend the run.
-  const auto same = cdm::testing::run_cli(
+  const auto same = cdm::test::run_cli(
       {"train", "--resume", "--out", dir, "--env", "pendulum", "--seed", "3", "--preset", "efficient"});
   EXPECT_EQ(same.code, 0) << same.err;
-  const auto longer = cdm::testing::run_cli({"train", "--resume", "--out", dir, "--steps", "400"});
+  const auto longer = cdm::test::run_cli({"train", "--resume", "--out", dir, "--steps", "400"});
   ASSERT_EQ(longer.code, 0) << longer.err;
   EXPECT_THAT(longer.out, HasSubstr("after 400 env steps"));
 }
 
 TEST(Cli, ADamagedCheckpointIsRefusedNamingTheFile) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = (tmp.path() / "run").string();
   ASSERT_EQ(train_tiny(dir, 300).code, 0);
   const auto ckpt = experiments::checkpoint_path(dir);
@@ -411,20 +406,20 @@ TEST(Cli, ADamagedCheckpointIsRefusedNamingTheFile) {
   ASSERT_GT(bytes.size(), 2000u);
   for (size_t i = 0; i < 400; ++i) bytes[1000 + i] = static_cast<char>(bytes[1000 + i] ^ 0x5a);
   write_text_atomic(ckpt, bytes);
-  const auto e = cdm::testing::run_cli({"eval", "--run", dir});
+  const auto e = cdm::test::run_cli({"eval", "--run", dir});
   EXPECT_EQ(e.code, 1);
   EXPECT_THAT(e.err, HasSubstr(ckpt));
   EXPECT_THAT(e.err, HasSubstr("damaged"));
-  const auto r = cdm::testing::run_cli({"train", "--resume", "--out", dir, "--steps", "400"});
+  const auto r = cdm::test::run_cli({"train", "--resume", "--out", dir, "--steps", "400"});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("damaged"));
   // Cut short, too.
   write_text_atomic(ckpt, bytes.substr(0, bytes.size() / 2));
-  EXPECT_THAT(cdm::testing::run_cli({"eval", "--run", dir}).err, HasSubstr("truncated"));
+  EXPECT_THAT(cdm::test::run_cli({"eval", "--run", dir}).err, HasSubstr("truncated"));
 }
 
 TEST(TrainRun, LogAndSummaryFollowTheRun) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = (tmp.path() / "run").string();
   const auto r = train_tiny(dir, 300);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -440,7 +435,7 @@ TEST(TrainRun, LogAndSummaryFollowTheRun) {
   EXPECT_TRUE(j["ended"].is_string());
   // A run that fails records the error in its log and its summary.
   write_text_atomic((fs::path(dir) / "metrics.csv").string(), "not,the,header\n");
-  const auto g = cdm::testing::run_cli({"train", "--resume", "--out", dir, "--steps", "500"});
+  const auto g = cdm::test::run_cli({"train", "--resume", "--out", dir, "--steps", "500"});
   EXPECT_EQ(g.code, 1);
   EXPECT_THAT(read_file(fs::path(dir) / "log.txt"), HasSubstr("error: '" + dir + "/metrics.csv' is not the metrics file"));
   const auto failed = nlohmann::json::parse(read_file(fs::path(dir) / "summary.json"));
@@ -475,7 +470,7 @@ std::string train_until_stopped(const agents::RunConfig& cfg, const experiments:
 }
 
 TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = tmp.path() / "run";
   auto o = quiet_options(dir);
   auto cfg = test::tiny_config();
@@ -501,19 +496,18 @@ TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
   EXPECT_EQ(nlohmann::json::parse(read_file(dir / "summary.json"))["status"], "finished");
 }
 
-namespace {
-
+// Outside the anonymous namespace: the test classes GoogleTest derives from a fixture have external
+// linkage, and a fixture of internal linkage draws -Wsubobject-linkage where the file is compiled
+// inside a unity batch.
 struct ResumeCase {
   std::string algo, env;
 };
 
 class ExactResume : public ::testing::TestWithParam<ResumeCase> {};
 
-}  // namespace
-
 TEST_P(ExactResume, AStoppedAndResumedRunEqualsTheUninterruptedOne) {
   const auto& p = GetParam();
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   auto cfg = test::tiny_config(p.env, p.algo);
   cfg.steps = 500;  // iterations of 100 steps end mid-episode
   const auto whole = experiments::train_run(cfg, quiet_options(tmp.path() / "whole"));
@@ -526,8 +520,8 @@ TEST_P(ExactResume, AStoppedAndResumedRunEqualsTheUninterruptedOne) {
   auto request = experiments::make_run_config(p.algo);
   request.steps = 0;
   const auto resumed = experiments::train_run(request, o);
-  EXPECT_EQ(cdm::testing::metrics_without_timings(dir / "metrics.csv"),
-            cdm::testing::metrics_without_timings(tmp.path() / "whole" / "metrics.csv"));
+  EXPECT_EQ(cdm::test::metrics_without_timings(dir / "metrics.csv"),
+            cdm::test::metrics_without_timings(tmp.path() / "whole" / "metrics.csv"));
   EXPECT_EQ(resumed.final_return, whole.final_return);
   EXPECT_EQ(resumed.env_steps, whole.env_steps);
 }
@@ -541,9 +535,9 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<ResumeCase>& info) { return info.param.algo + "_" + info.param.env; });
 
 TEST(Cli, ResumeOfADirectoryWithoutARunStartsItFromTheFlags) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto dir = (tmp.path() / "job").string();
-  const auto bare = cdm::testing::run_cli({"train", "--resume", "--out", dir});
+  const auto bare = cdm::test::run_cli({"train", "--resume", "--out", dir});
   EXPECT_EQ(bare.code, 1);
   EXPECT_THAT(bare.err, HasSubstr("holds no run yet (no config.yaml); give the run's flags"));
   // The command a preemptible job runs at every start: the first starts the run, the next ones
@@ -554,9 +548,9 @@ TEST(Cli, ResumeOfADirectoryWithoutARunStartsItFromTheFlags) {
                                      "schedule.model_updates=3", "--set", "schedule.metric_updates=3", "--set",
                                      "schedule.rollout_batch=50", "--set", "eval.episodes=1", "--set",
                                      "sac.hidden_width=16", "--set", "model.hidden=16", "--set", "metric.hidden=8"};
-  const auto first = cdm::testing::run_cli(job);
+  const auto first = cdm::test::run_cli(job);
   ASSERT_EQ(first.code, 0) << first.err;
-  const auto again = cdm::testing::run_cli(job);
+  const auto again = cdm::test::run_cli(job);
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_THAT(again.out, HasSubstr("after 400 env steps"));
   EXPECT_EQ(read_rows(fs::path(dir) / "metrics.csv").size(), 2u);

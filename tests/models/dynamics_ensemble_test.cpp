@@ -201,8 +201,8 @@ TEST(DynamicsEnsemble, FusedTangentPassEqualsTheTensorOperations) {
 TEST(DynamicsEnsemble, FitsPendulumAndIsUncertainOffTheData) {
   seed_torch(2);
   envs::Pendulum env;
-  const auto train = cdm::testing::collect_transitions(env, 10000, 3, 200);
-  const auto test = cdm::testing::collect_transitions(env, 2000, 4, 200);
+  const auto train = cdm::test::collect_transitions(env, 10000, 3, 200);
+  const auto test = cdm::test::collect_transitions(env, 2000, 4, 200);
   auto to_f = [](const torch::Tensor& t) { return t.to(torch::kFloat); };
   const auto obs = to_f(train.obs), act = to_f(train.act), next = to_f(train.next_obs);
   DynamicsEnsemble model(3, 1, DynamicsEnsembleConfig{});

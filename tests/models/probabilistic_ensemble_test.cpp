@@ -17,7 +17,7 @@ using models::Propagator;
 
 namespace {
 
-ProbabilisticEnsembleConfig small(int members = 5, int elites = 3) {
+ProbabilisticEnsembleConfig small_ensemble_config(int members = 5, int elites = 3) {
   ProbabilisticEnsembleConfig c;
   c.members = members;
   c.elites = elites;
@@ -47,7 +47,7 @@ TEST(GaussianNll, MatchesAHandComputedValue) {
 
 TEST(ProbabilisticEnsemble, LossIsTheSummedNllPlusTheBoundPenalty) {
   torch::manual_seed(0);
-  ProbabilisticEnsemble m(3, 1, /*learn_reward=*/true, small(4, 2));
+  ProbabilisticEnsemble m(3, 1, /*learn_reward=*/true, small_ensemble_config(4, 2));
   const auto obs = torch::randn({4, 8, 3}), act = torch::randn({4, 8, 1}), next = torch::randn({4, 8, 3});
   const auto reward = torch::randn({4, 8});
   const auto pred = m->forward_normalized(m->normalize_input(obs, act));
@@ -60,7 +60,7 @@ TEST(ProbabilisticEnsemble, LossIsTheSummedNllPlusTheBoundPenalty) {
 
 TEST(ProbabilisticEnsemble, TheLogVarianceStaysWithinItsBounds) {
   torch::manual_seed(1);
-  ProbabilisticEnsemble m(2, 1, false, small());
+  ProbabilisticEnsemble m(2, 1, false, small_ensemble_config());
   {
     torch::NoGradGuard no_grad;
     for (auto& p : m->parameters()) p.mul_(50.0);  // extreme outputs
@@ -74,7 +74,7 @@ TEST(ProbabilisticEnsemble, TheLogVarianceStaysWithinItsBounds) {
 TEST(ProbabilisticEnsemble, AConstantInputIsCentredButNotScaled) {
   // Column 1 of the observations never varies (Reacher's fingertip-to-target height): a model's
   // error of 1e-3 in it stays 1e-3 in the network's input instead of growing to 1e3.
-  ProbabilisticEnsemble m(2, 1, /*learn_reward=*/false, small());
+  ProbabilisticEnsemble m(2, 1, /*learn_reward=*/false, small_ensemble_config());
   const auto x = torch::linspace(-1.0, 1.0, 50);
   const auto obs = torch::stack({x, torch::full({50}, 0.25)}, 1), act = (2 * x).unsqueeze(1);
   m->fit_input_normalizer(obs, act);
@@ -88,8 +88,8 @@ TEST(ProbabilisticEnsemble, AConstantInputIsCentredButNotScaled) {
 }
 
 TEST(ProbabilisticEnsemble, ElitesMustBeMembers) {
-  EXPECT_THROW(ProbabilisticEnsemble(2, 1, false, small(3, 4)), Error);
-  ProbabilisticEnsemble m(2, 1, false, small(5, 3));
+  EXPECT_THROW(ProbabilisticEnsemble(2, 1, false, small_ensemble_config(3, 4)), Error);
+  ProbabilisticEnsemble m(2, 1, false, small_ensemble_config(5, 3));
   EXPECT_THROW(m->set_elites(torch::tensor({0, 1, 7})), Error);
   EXPECT_THROW(m->set_elites(torch::tensor({0, 1})), Error);
   m->set_elites(torch::tensor({4, 2, 0}));
@@ -98,7 +98,7 @@ TEST(ProbabilisticEnsemble, ElitesMustBeMembers) {
 
 TEST(Propagator, TsInfKeepsEachParticlesMemberAcrossSteps) {
   torch::manual_seed(2);
-  ProbabilisticEnsemble m(2, 1, false, small(5, 3));
+  ProbabilisticEnsemble m(2, 1, false, small_ensemble_config(5, 3));
   m->set_elites(torch::tensor({4, 1, 3}));
   make_nearly_deterministic(m);
   m->eval();
@@ -126,7 +126,7 @@ TEST(Propagator, TsInfKeepsEachParticlesMemberAcrossSteps) {
 
 TEST(Propagator, Ts1DrawsAnEliteForEveryRowAndStep) {
   torch::manual_seed(3);
-  ProbabilisticEnsemble m(2, 1, true, small(5, 5));
+  ProbabilisticEnsemble m(2, 1, true, small_ensemble_config(5, 5));
   make_nearly_deterministic(m);
   m->eval();
   const int64_t B = 100;
@@ -145,7 +145,7 @@ TEST(Propagator, Ts1DrawsAnEliteForEveryRowAndStep) {
 
 TEST(Propagator, TheExpectationIsTheElitesMeanWithoutNoise) {
   torch::manual_seed(4);
-  ProbabilisticEnsemble m(2, 1, false, small(5, 2));
+  ProbabilisticEnsemble m(2, 1, false, small_ensemble_config(5, 2));
   m->set_elites(torch::tensor({3, 0}));
   m->eval();
   Propagator p(m, Propagator::Mode::expectation, 7);
@@ -159,7 +159,7 @@ TEST(Propagator, TheExpectationIsTheElitesMeanWithoutNoise) {
 
 TEST(Propagator, RefusesUnknownModesAndOtherBatchSizes) {
   EXPECT_THROW(Propagator::mode_of("ts2"), ConfigError);
-  ProbabilisticEnsemble m(2, 1, false, small());
+  ProbabilisticEnsemble m(2, 1, false, small_ensemble_config());
   Propagator p(m, Propagator::mode_of("ts1"), 4);
   EXPECT_THROW(p.step(torch::zeros({5, 2}), torch::zeros({5, 1})), Error);
 }

@@ -28,7 +28,7 @@ data::Batch noisy_identity(int64_t n, double sigma) {
   return b;
 }
 
-ProbabilisticEnsembleConfig small(int members, int elites) {
+ProbabilisticEnsembleConfig small_trainer_config(int members, int elites) {
   ProbabilisticEnsembleConfig c;
   c.members = members;
   c.elites = elites;
@@ -43,7 +43,7 @@ TEST(ProbabilisticTrainer, LearnsTheVarianceOfKnownNoise) {
   torch::manual_seed(0);
   const double sigma = 0.1;
   const auto data = noisy_identity(4000, sigma);
-  ProbabilisticEnsemble m(1, 1, false, small(3, 2));
+  ProbabilisticEnsemble m(1, 1, false, small_trainer_config(3, 2));
   ModelTrainingConfig c;
   c.lr = 3e-3;
   c.batch_size = 64;
@@ -63,7 +63,7 @@ TEST(ProbabilisticTrainer, LearnsTheVarianceOfKnownNoise) {
 TEST(ProbabilisticTrainer, ElitesAreTheMembersOfLowestValidationError) {
   torch::manual_seed(2);
   const auto data = noisy_identity(500, 0.05);
-  ProbabilisticEnsemble m(1, 1, false, small(5, 3));
+  ProbabilisticEnsemble m(1, 1, false, small_trainer_config(5, 3));
   // Members 1 and 4 start far off and cannot recover at this learning rate.
   {
     torch::NoGradGuard no_grad;
@@ -97,7 +97,7 @@ TEST(ProbabilisticTrainer, ElitesAreTheMembersOfLowestValidationError) {
 TEST(ProbabilisticTrainer, StopsEarlyWhenValidationStopsImproving) {
   torch::manual_seed(4);
   const auto data = noisy_identity(400, 0.1);
-  ProbabilisticEnsemble m(1, 1, false, small(2, 1));
+  ProbabilisticEnsemble m(1, 1, false, small_trainer_config(2, 1));
   ModelTrainingConfig c;
   c.lr = 1e-2;
   c.patience = 3;
@@ -113,7 +113,7 @@ TEST(ProbabilisticTrainer, StopsEarlyWhenValidationStopsImproving) {
 TEST(ProbabilisticTrainer, WithoutHoldOutTheTrainingRowsValidate) {
   torch::manual_seed(6);
   const auto data = noisy_identity(200, 0.1);
-  ProbabilisticEnsemble m(1, 1, false, small(3, 2));
+  ProbabilisticEnsemble m(1, 1, false, small_trainer_config(3, 2));
   ModelTrainingConfig c;
   c.holdout_ratio = 0.0;
   c.max_epochs = 2;
@@ -133,7 +133,7 @@ TEST(ProbabilisticTrainer, WithoutHoldOutTheTrainingRowsValidate) {
   // A fit with a hold-out scores other rows: its scores differ from the training rows' errors.
   ModelTrainingConfig h = c;
   h.holdout_ratio = 0.25;
-  ProbabilisticEnsemble m2(1, 1, false, small(3, 2));
+  ProbabilisticEnsemble m2(1, 1, false, small_trainer_config(3, 2));
   ProbabilisticTrainer held(m2, h);
   const auto fit2 = held.fit(data, rng);
   EXPECT_EQ(fit2.holdout.size(0), 50);

@@ -9,7 +9,7 @@
 #include "cdm/core/random.h"
 #include "envs/env.h"
 
-namespace cdm::testing {
+namespace cdm::test {
 
 struct Transitions {
   torch::Tensor obs;         // [N, obs_dim] float64
@@ -59,4 +59,4 @@ inline Transitions collect_transitions(envs::Env& env, int n, uint64_t seed, int
   return t;
 }
 
-}  // namespace cdm::testing
+}  // namespace cdm::test

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace cdm::testing {
+namespace cdm::test {
 
 inline bool is_timing_column(const std::string& name) {
   auto ends_with = [&](const std::string& s) {
@@ -40,4 +40,4 @@ inline std::vector<std::string> metrics_without_timings(const std::filesystem::p
   return out;
 }
 
-}  // namespace cdm::testing
+}  // namespace cdm::test

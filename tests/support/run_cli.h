@@ -7,7 +7,7 @@
 
 #include "experiments/cli.h"
 
-namespace cdm::testing {
+namespace cdm::test {
 
 struct CliResult {
   int code = 0;
@@ -27,4 +27,4 @@ inline CliResult run_cli(std::vector<std::string> args) {
   return r;
 }
 
-}  // namespace cdm::testing
+}  // namespace cdm::test

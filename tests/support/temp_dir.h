@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-namespace cdm::testing {
+namespace cdm::test {
 
 class TempDir {
  public:
@@ -33,4 +33,4 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-}  // namespace cdm::testing
+}  // namespace cdm::test

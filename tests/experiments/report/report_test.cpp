@@ -65,7 +65,7 @@ const Group& group(const Report& r, const std::string& env, const std::string& l
 }  // namespace
 
 TEST(Report, MethodsArePairedBySeedAndCorrectedForTheReportsComparisons) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   // Seeds 0–3; sac's runs are listed in another order than cdm's and pair by seed, not position.
   const std::vector<double> cdm_final{-150, -160, -140, -170}, sac_final{-152, -165, -141, -178};
   for (uint64_t s = 0; s < 4; ++s) {
@@ -98,7 +98,7 @@ TEST(Report, MethodsArePairedBySeedAndCorrectedForTheReportsComparisons) {
 }
 
 TEST(Report, StepsToTheTargetAreComparedSeedBySeed) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   // cdm reaches −200 at 2,000 env steps on every seed, sac at 3,000 (seeds 0, 1) or never (seed 2).
   for (uint64_t s = 0; s < 3; ++s) {
     write_run(tmp.path() / fmt::format("cdm-s{}", s), "cdm", "pendulum", s, {-1200, -150, -140, -140});
@@ -113,7 +113,7 @@ TEST(Report, StepsToTheTargetAreComparedSeedBySeed) {
 }
 
 TEST(Report, HoldingCartPolesMaximumIsMeasuredAfterItIsFirstReached) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   // Seed 0 reaches 200 at 2,000 steps, then 200, 190 (a drop of 10, below 195), 200: held 2 of 3.
   write_run(tmp.path() / "cdm-s0", "cdm", "cartpole_continuous", 0, {120, 200, 200, 190, 200});
   // Seed 1 reaches it at 1,000 and collapses to 63.8: held 1 of 4, deepest drop 136.2.

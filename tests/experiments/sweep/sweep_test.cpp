@@ -23,22 +23,17 @@
 #include "experiments/report/statistics.h"
 #include "tests/support/run_cli.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/read_file.h"
 
 extern char** environ;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using cdm::test::read_file;
 
 namespace {
 
 const std::string kCdm = std::string(CDM_BINARY_DIR) + "/bin/cdm";
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Starts the cdm program with `args`, its output to `log`.
 pid_t start(const std::vector<std::string>& args, const fs::path& log) {
@@ -105,7 +100,7 @@ std::vector<std::string> fields(const std::string& line) {
 }  // namespace
 
 TEST(Sweep, AFourRunLocalSweepTrainsEveryRunAndItsReportRecomputesFromThem) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto grid = tmp.write("grid.yaml", std::string(kTinyBase) + R"(axes:
   seed: [0, 1]
 variants:
@@ -131,7 +126,7 @@ variants:
   EXPECT_THAT(again.output, HasSubstr("4 of 4 runs already finished"));
 
   const auto report_dir = tmp.path() / "report";
-  const auto rep = cdm::testing::run_cli({"report", "--runs", out.string(), "--out", report_dir.string()});
+  const auto rep = cdm::test::run_cli({"report", "--runs", out.string(), "--out", report_dir.string()});
   ASSERT_EQ(rep.code, 0) << rep.err;
   const auto md = read_file(report_dir / "report.md");
   EXPECT_THAT(md, HasSubstr("## pendulum"));
@@ -193,7 +188,7 @@ variants:
 }
 
 TEST(Sweep, AFailedRunIsReportedWithItsLogAndDoesNotStopTheOthers) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   // A device that no machine has: the run fails when it starts, after the grid was checked.
   const auto grid = tmp.write("grid.yaml", R"(base: {env.name: pendulum, steps: 300, eval.episodes: 1}
 axes: {seed: [0]}
@@ -211,7 +206,7 @@ variants:
 }
 
 TEST(Sweep, AnInterruptedSweepResumesItsRunsFromTheirCheckpoints) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto grid = tmp.write("grid.yaml", R"(base:
   algo: sac
   env.name: pendulum
@@ -248,23 +243,23 @@ axes: {seed: [0, 1]}
 }
 
 TEST(Sweep, DryRunListsTheRunsTheirStateAndCommands) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto grid = tmp.write("grid.yaml", "base: {algo: sac, steps: 500}\naxes: {seed: [0, 1], env.name: [pendulum]}\n");
-  const auto r = cdm::testing::run_cli({"sweep", "--grid", grid, "--out", (tmp.path() / "s").string(), "--dry-run"});
+  const auto r = cdm::test::run_cli({"sweep", "--grid", grid, "--out", (tmp.path() / "s").string(), "--dry-run"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("2 runs of " + grid));
   EXPECT_THAT(r.out, HasSubstr("new       pendulum-sac-s1"));
   EXPECT_THAT(r.out, HasSubstr("cdm train --algo sac --env pendulum --seed 1 --steps 500 --out"));
   EXPECT_FALSE(fs::exists(tmp.path() / "s" / "pendulum-sac-s0"));
-  const auto bad = cdm::testing::run_cli({"sweep", "--grid", tmp.write("bad.yaml", "axes: {algo: [nosuch]}\n")});
+  const auto bad = cdm::test::run_cli({"sweep", "--grid", tmp.write("bad.yaml", "axes: {algo: [nosuch]}\n")});
   EXPECT_EQ(bad.code, 1);
   EXPECT_THAT(bad.err, HasSubstr("nosuch"));
 }
 
 TEST(Report, OneRunDirectoryEvenStillTrainingGetsItsOwnFigure) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto run = tmp.path() / "run";
-  const auto t = cdm::testing::run_cli(
+  const auto t = cdm::test::run_cli(
       {"train", "--env", "pendulum", "--steps", "400", "--out", run.string(), "--set", "schedule.warmup_steps=200",
        "--set", "schedule.iteration_steps=100", "--set", "schedule.model_updates=3", "--set",
        "schedule.metric_updates=3", "--set", "schedule.rollout_batch=50", "--set", "eval.episodes=1", "--set",
@@ -279,7 +274,7 @@ TEST(Report, OneRunDirectoryEvenStillTrainingGetsItsOwnFigure) {
     std::ofstream(run / "summary.json") << j.dump();
     std::ofstream(run / "metrics.csv", std::ios::app) << "5,500,1.0,-1";
   }
-  const auto rep = cdm::testing::run_cli({"report", "--runs", run.string(), "--out", (tmp.path() / "r").string()});
+  const auto rep = cdm::test::run_cli({"report", "--runs", run.string(), "--out", (tmp.path() / "r").string()});
   ASSERT_EQ(rep.code, 0) << rep.err;
   const auto md = read_file(tmp.path() / "r" / "report.md");
   EXPECT_THAT(md, HasSubstr("| `" + run.string() + "` | cdm | pendulum | running | 400 |"));
@@ -293,24 +288,24 @@ TEST(Report, OneRunDirectoryEvenStillTrainingGetsItsOwnFigure) {
 }
 
 TEST(Report, BadInputIsAnErrorNamingIt) {
-  cdm::testing::TempDir tmp;
+  cdm::test::TempDir tmp;
   const auto out = (tmp.path() / "r").string();
-  auto r = cdm::testing::run_cli({"report", "--runs", (tmp.path() / "nosuch").string(), "--out", out});
+  auto r = cdm::test::run_cli({"report", "--runs", (tmp.path() / "nosuch").string(), "--out", out});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("nosuch' does not exist"));
   fs::create_directories(tmp.path() / "empty");
-  r = cdm::testing::run_cli({"report", "--runs", (tmp.path() / "empty").string(), "--out", out});
+  r = cdm::test::run_cli({"report", "--runs", (tmp.path() / "empty").string(), "--out", out});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("holds no run directory"));
   const auto run = tmp.path() / "run";
   fs::create_directories(run);
   std::ofstream(run / "config.yaml") << "algo: sac\nsteps: 100\n";
   std::ofstream(run / "metrics.csv") << "iteration,env_steps,wall_s,eval_return\n1,100,0.5,abc\n";
-  r = cdm::testing::run_cli({"report", "--runs", run.string(), "--out", out});
+  r = cdm::test::run_cli({"report", "--runs", run.string(), "--out", out});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("metrics.csv' line 2: eval_return 'abc' is not a number"));
   std::ofstream(run / "config.yaml") << "algo: nosuch\n";
-  r = cdm::testing::run_cli({"report", "--runs", run.string(), "--out", out});
+  r = cdm::test::run_cli({"report", "--runs", run.string(), "--out", out});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("run directory '" + run.string() + "'"));
 }
