@@ -7,7 +7,7 @@ JOBS ?= $(shell nproc)
 CMAKE_ARGS ?=
 CDM := $(BUILD)/bin/cdm
 
-.PHONY: all setup configure build build-cdm run test test-slow bench clean configure-asan fuzz test-asan
+.PHONY: all setup configure build build-cdm run test test-slow bench clean configure-asan fuzz test-asan docs
 
 all: build
 
@@ -104,6 +104,14 @@ fuzz: configure-asan
 	    $$(grep -h 'Done [0-9]* runs in' $(ASAN_BUILD)/fuzz/$$t.log) (log: $(ASAN_BUILD)/fuzz/$$t.log)"; \
 	  test $$status -eq 0 || { tail -40 $(ASAN_BUILD)/fuzz/$$t.log; exit 1; }; \
 	done
+
+# The library's API reference (Doxygen over the public headers, docs/api/Doxyfile) into
+# $(BUILD)/docs/html/; a warning fails it.
+docs:
+	@bash cmake/setup.sh
+	@mkdir -p $(BUILD)/docs
+	@CDM_DOCS_OUT=$(abspath $(BUILD))/docs doxygen docs/api/Doxyfile
+	@echo "docs: $(BUILD)/docs/html/index.html"
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)

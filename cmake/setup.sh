@@ -10,10 +10,13 @@ packages=(
   libfmt-dev libspdlog-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenblas0-pthread libjemalloc-dev gnuplot-nox zlib1g-dev libboost-dev
+  doxygen
 )
-if [ "${1:-}" = "--sanitizers" ]; then
-  packages+=(clang-14 libclang-rt-14-dev)
-fi
+case "${1:-}" in
+  --sanitizers) packages+=(clang-14 libclang-rt-14-dev) ;;
+  "") ;;
+  *) echo "setup: error: unknown option '$1' (the one option is --sanitizers)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do

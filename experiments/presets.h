@@ -1,5 +1,5 @@
 #pragma once
-// The training presets of configs/<algo>/*.yaml, embedded in the program. Each algorithm has its
+// The training presets of `configs/<algo>/*.yaml`, embedded in the program. Each algorithm has its
 // own: `efficient` (its default, fitted to a two-core machine) and `paper` (the published
 // protocol), each optionally refined per environment by `<preset>-<env>.yaml`.
 

@@ -6,7 +6,7 @@
 //   values into it; drop or add an element), written back as a well-formed, correctly framed file:
 //   what CDM's own loaders must refuse with a message, however the content is wrong.
 // Bytes given to LibTorch's archive parser with a correct CRC but a malformed archive are not
-// fuzzed: LibTorch 1.13's TorchScript importer crashes on some of them (README, "Fuzzing").
+// fuzzed: LibTorch 1.13's TorchScript importer crashes on some of them (docs/reliability.md, "Fuzzing").
 
 #include <unistd.h>
 

@@ -56,3 +56,13 @@ set_tests_properties(install.custom_env PROPERTIES LABELS "fast" TIMEOUT 900)
 add_test(NAME slurm.sweep
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/slurm_sweep_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm.sweep PROPERTIES LABELS "fast" TIMEOUT 900 SKIP_RETURN_CODE 77)
+
+# The API reference (`make docs`): Doxygen over the public headers with every warning an error.
+find_program(CDM_DOXYGEN doxygen)
+if(CDM_DOXYGEN)
+  add_test(NAME docs.api COMMAND ${CMAKE_COMMAND} -E env CDM_DOCS_OUT=${PROJECT_BINARY_DIR}/docs-test
+           ${CDM_DOXYGEN} docs/api/Doxyfile WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+else()
+  add_test(NAME docs.api COMMAND sh -c "echo 'doxygen is not installed (cmake/setup.sh installs it)'; exit 77")
+endif()
+set_tests_properties(docs.api PROPERTIES LABELS "fast" TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -6,12 +6,15 @@
 // add their metric, the metric's training and the policy's extra term.
 //
 // An iteration, as both algorithms run it:
+//
+// ~~~
 //   collect(step)                      env steps, `updates_per_step` × step() after each (a stop
 //                                      request part-way: keep the SAC totals, return)
 //   if (ready()) {
 //     train_model(); <metric work>; refresh_rollouts(); <spectrum>;
 //     policy_updates(step);            `policy_updates` × step()
 //   }
+// ~~~
 // where step() samples sac_batch() and calls sac_update() with the algorithm's extra term.
 
 #include <cstdint>

@@ -34,7 +34,7 @@ struct Tangents {
   ControllerTangent controller;    // needed with f for the closed loop
 };
 
-// Virtual displacements (config section `displacement`; DESIGN.md points 2-5), ξ ~ N(0, σ²I).
+// Virtual displacements (config section `displacement`; docs/design.md, "Where the project departs from the paper", points 2-5), ξ ~ N(0, σ²I).
 // Fields are documented in visit().
 struct DisplacementConfig : config::Section {
   double sigma = 0.01;

@@ -47,7 +47,7 @@ struct ProbabilisticEnsembleConfig : config::Section {
   void visit(config::Visitor& v) override;
 };
 
-// ConfigError naming '<section>.elites' when the elites outnumber the members.
+// ConfigError naming `<section>.elites` when the elites outnumber the members.
 void validate_ensemble_config(const ProbabilisticEnsembleConfig& config, const std::string& section);
 
 // Per-member Gaussians in target units: [E, R, d] each.

@@ -1,5 +1,5 @@
 # Stability of learning itself on CartPole (continuous), where every method reaches the maximum of
-# 200 within 5,000 env steps (README, Table 4 at cpu scale): runs continued to 20,000 env steps,
+# 200 within 5,000 env steps (docs/results.md, Table 4 at cpu scale): runs continued to 20,000 env steps,
 # 5 seeds, CDM, CDM without its contraction term and MBPO, their `efficient` presets (with their
 # CartPole files). Measured by `cdm report`: the fraction of evaluations after a run first reaches
 # 200 that stay at or above 195, and the deepest drop after it. One such collapse was seen before:

@@ -1,12 +1,12 @@
 # Section 7.7: basin of attraction. This grid trains; afterwards `cdm certify --run DIR` on each run
 # directory measures the basin on the true environment (the fraction of 1,000 start states from the
 # reset distribution, its width x1 and x2, whose episode ends in the goal set and stays there) with
-# the one-step condition, the decay and Theorem 2's quantities (README, "Stability certificates").
+# the one-step condition, the decay and Theorem 2's quantities (docs/stability.md).
 # HalfCheetah has no equilibrium and no goal set, so it is left out. SAC (certified under M = I) and
-# learned CCM (under M = W^-1) are the references, as in the README's certificate table.
+# learned CCM (under M = W^-1) are the references, as in the certificate table of docs/stability.md.
 #
 # Paper scale: 3 algorithms x 4 environments x 5 seeds = 60 runs.
-# Scale `cpu`: Pendulum 15,000 env steps, CartPole 5,000 (the README's measured budgets), Reacher and
+# Scale `cpu`: Pendulum 15,000 env steps, CartPole 5,000 (the measured budgets of docs/results.md), Reacher and
 # Walker2d 10,000; 3 seeds, 36 runs. Minutes per run beside another run (table4_final.yaml's rates):
 #   cdm          6.3 / 5.0 / 4.7 / 5.5     (Pendulum / CartPole / Reacher / Walker2d)
 #   learned_ccm  7.5 / 2.5 / 9.2 / 13.0

@@ -6,7 +6,7 @@
 # Paper scale: 3 x 5 = 15 runs of 500k steps.
 # Scale `cpu`: CDM and SAC keep the full 500k steps: the paper presets make few updates per env step
 # (50 policy updates per iteration of 10 episodes), and CDM's 500k Pendulum steps took 567 s on one
-# core (README). MBPO's published schedule costs about 0.2-0.55 s of CPU per env step (20-40 SAC
+# core (docs/results.md). MBPO's published schedule costs about 0.2-0.55 s of CPU per env step (20-40 SAC
 # updates per step, 100,000 rollouts and a refit every 250 steps), about 28-76 hours per 500k, so it
 # runs its 5,000 warm-up steps and 4 iterations (6,000 steps); its cost per env step is the wall_s
 # difference between its 5,000- and 6,000-step metrics rows (it grows with the data, so x 495 is a

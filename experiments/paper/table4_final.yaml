@@ -6,7 +6,7 @@
 # steps). Target: about six hours with two runs at a time = 12 core-hours = 5.3 core-minutes per run.
 #
 # Cost per 1,000 env steps of one run while a second run uses the other core (seconds), from the
-# README's measurements (two runs at a time where measured; otherwise a one-run figure x 1.3-1.6):
+# the measurements of docs/results.md (two runs at a time where measured; otherwise a one-run figure x 1.3-1.6):
 #   cdm          Pendulum 25 (make run: 236 s for 15,000 steps alone; preset comment: <= 10 min);
 #                CartPole 60 (189-514 s per 5,000, two at a time); Reacher 28, HalfCheetah 30,
 #                Walker2d 33 (per 250 steps: 100 x 14.5 ms ensemble + 25 x 23.6 ms metric + 250 x 9.0 ms
@@ -46,11 +46,11 @@
 #
 # Six hours do not hold all of it at budgets where every method learns: PETS plans every action and
 # takes 56 % of the grid, so the MuJoCo budgets stay at 5,000 env steps, 1 % of the paper's 500k
-# (SAC on HalfCheetah is at 46 after 10,000 steps and 1,198 after 20,000 in the README's run). On
+# (SAC on HalfCheetah is at 46 after 10,000 steps and 1,198 after 20,000 in the run of docs/results.md). On
 # the MuJoCo tasks the cpu grid shows the start of learning only. Pendulum 10,000 is MBPO's measured
 # budget (final >= -200 for seeds 0-2); CDM, learned CCM, SAC and TD3 were measured at 15,000. CartPole
 # 5,000: CDM reaches 200 by 4,250 steps for seeds 0-4, MBPO reaches 200, SAC 192.7-200 (best). PPO and
-# CPO need 100,000-200,000 steps on these tasks (README), so at these budgets they have not learned.
+# CPO need 100,000-200,000 steps on these tasks (docs/results.md), so at these budgets they have not learned.
 description: "Table 4 / Figure 3: final performance, 8 algorithms + CDM without contraction, 5 environments"
 base:
   preset: paper

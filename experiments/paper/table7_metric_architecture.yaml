@@ -3,7 +3,7 @@
 # MBPO, so MBPO runs beside them.
 #
 # Paper scale: 5 variants x 5 seeds = 25 runs.
-# Scale `cpu`: 15,000 env steps (the README's CDM Pendulum budget), 3 seeds, 15 runs. Beside another
+# Scale `cpu`: 15,000 env steps (the CDM Pendulum budget of docs/results.md), 3 seeds, 15 runs. Beside another
 # run: CDM about 6.3 min (2 x 256 and 3 x 128 up to ~15 % more: 25 metric updates per 250 steps,
 # 13 ms each at 2 x 128), MBPO about 24 min (45 s per 1,000 steps + refits growing with the data,
 # table4_final.yaml): 4 x 3 x 7 + 3 x 24 = 156 core-minutes, about 80 minutes with two runs at a time.

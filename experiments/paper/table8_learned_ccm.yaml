@@ -2,10 +2,10 @@
 # at model noise sigma = 0.1 (performance retained when trained with `model.noise: 0.1`, 10 % of each
 # state dimension's standard deviation added to every simulated next state, Section 7.6's
 # injection), and computation time (relative to MBPO in Table 7, so MBPO runs beside them).
-# Retained = (R_noise - R_random) / (R_clean - R_random), R_random = -1215.1 on Pendulum (README).
+# Retained = (R_noise - R_random) / (R_clean - R_random), R_random = -1215.1 on Pendulum (docs/results.md).
 #
 # Paper scale: 5 variants x 5 seeds = 25 runs.
-# Scale `cpu`: 15,000 env steps (the README's measured budget of both on Pendulum), 3 seeds, 15 runs.
+# Scale `cpu`: 15,000 env steps (the measured budget of both on Pendulum in docs/results.md), 3 seeds, 15 runs.
 # Beside another run: CDM about 6.3 min, learned CCM about 7.5 min (414-467 s per 15,000 steps), MBPO
 # about 24 min: 2 x 3 x 6.3 + 2 x 3 x 7.5 + 3 x 24 = 155 core-minutes, about 80 minutes with two runs
 # at a time.

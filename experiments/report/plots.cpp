@@ -104,7 +104,15 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
       }
       if (points == 0) data += "NaN NaN NaN NaN\n";
       data += "\n\n";
-      if (band && points > 0) {
+      // A series without a finite point (a loss not yet computed, as in a run still in its warm-up)
+      // keeps its data block, so the blocks stay numbered, but is not plotted: gnuplot refuses a
+      // plot whose every series is empty.
+      if (points == 0) {
+        ++block;
+        ++colour;
+        continue;
+      }
+      if (band) {
         plot += fmt::format("{}{} index {} using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb {} "
                             "notitle",
                             plot.empty() ? "" : ", ", q(dat), block, q(colour_of(colour)));
@@ -126,7 +134,9 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
                           q(kGuideColours[guide % kGuideColours.size()]), q(g.title));
       ++guide;
     }
-    script += plot.empty() ? "set label 1 'no data' at graph 0.5,0.5 center\nplot NaN notitle\nunset label 1\n"
+    // A panel with nothing to draw says so on fixed axes (gnuplot refuses to autoscale nothing).
+    script += plot.empty() ? "set label 1 'no data' at graph 0.5,0.5 center\nset xrange [0:1]\nset yrange [0:1]\n"
+                             "plot -1 notitle\nunset label 1\nset xrange [*:*]\n"
                            : "plot " + plot + "\n";
   }
   if (rows * columns > 1) script += "unset multiplot\n";

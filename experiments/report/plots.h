@@ -1,6 +1,6 @@
 #pragma once
 // PNG figures drawn by gnuplot: the data and the script of each figure are written next to it
-// (<name>.dat, <name>.gp), so a figure can be restyled and redrawn by hand.
+// (`<name>.dat`, `<name>.gp`), so a figure can be restyled and redrawn by hand.
 
 #include <string>
 #include <vector>

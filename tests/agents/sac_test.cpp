@@ -564,7 +564,7 @@ TEST(SacLearner, DirectGradientsEqualAutogradsOverSeveralUpdates) {
   EXPECT_EQ(grad[3 + 2].item<double>(), 0.0);
 }
 
-// A direct update with two hidden layers is 45 products, all through nn::sgemm (the README's count):
+// A direct update with two hidden layers is 45 products, all through nn::sgemm (docs/performance.md's count):
 // 25 in the critic step (policy, target critics and critics forward; the critics' weight and hidden
 // gradients), 20 in the actor step (forward; the critics' input gradients; the policy's gradients).
 TEST(SacLearner, ADirectUpdateIsFortyFiveProducts) {

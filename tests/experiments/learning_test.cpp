@@ -113,7 +113,7 @@ TEST(SlowLearning, CartpoleCdmReachesTheMaximum) {
 }
 
 // At least 4 of seeds 0-4 of `cdm train --env cartpole_continuous --algo cdm --steps 5000 --seed S`
-// reach the maximum (README: 5 of 5 with both of OpenBLAS's Haswell and SkylakeX kernels).
+// reach the maximum (docs/results.md: 5 of 5 with both of OpenBLAS's Haswell and SkylakeX kernels).
 TEST(SlowLearning, CartpoleCdmFourOfSeeds0To4ReachTheMaximum) {
   int reached = 0;
   for (const char* seed : {"0", "1", "2", "3", "4"}) {

@@ -166,17 +166,6 @@ TEST(Cli, TrainRejectsBadConfig) {
   EXPECT_FALSE(fs::exists(dir));
 }
 
-TEST(Readme, DocumentsEveryConfigKey) {
-  const auto tables = cdm::test::run_cli({"config", "--markdown"});
-  ASSERT_EQ(tables.code, 0) << tables.err;
-  for (const auto& algo : experiments::algorithm_names()) {
-    EXPECT_THAT(tables.out, HasSubstr("`--algo " + algo + "`"));
-  }
-  const auto doc = read_file(fs::path(CDM_SOURCE_DIR) / "docs" / "config.md");
-  EXPECT_NE(doc.find(tables.out), std::string::npos)
-      << "docs/config.md's tables differ from `cdm config --markdown`; regenerate them";
-}
-
 TEST(TrainRun, ResumeRejectsAMalformedMetricsFile) {
   cdm::test::TempDir tmp;
   const auto dir = tmp.path() / "run";

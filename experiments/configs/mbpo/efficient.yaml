@@ -3,7 +3,7 @@
 # two-core CPU: 1,000 random steps as for SAC on classic control, 5 SAC updates per env step instead
 # of 20 (each costs ≈ 7 ms on one core, so 20 would make a 10,000-step Pendulum run ≈ 25 minutes),
 # 10,000 rollouts per model training instead of 100,000 (8 new model transitions per SAC update
-# instead of 20), model fits capped at 25 epochs. Measured (README): 10,000 Pendulum steps end at
+# instead of 20), model fits capped at 25 epochs. Measured (docs/results.md): 10,000 Pendulum steps end at
 # −166.6, −140.1, −173.4 (seeds 0–2, 757–835 s each); with 10 updates per env step seed 0 reached
 # −119.6 after 7,000 steps at twice the SAC cost.
 # The published model of jannerm/mbpo (mbpo/models/constructor.py, bnn.py): 7 members, 5 elites,
