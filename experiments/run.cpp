@@ -34,6 +34,7 @@
 #include "experiments/metrics_file.h"
 #include "experiments/presets.h"
 #include "experiments/runtime.h"
+#include "experiments/tensorboard.h"
 #include "experiments/version_info.h"
 
 namespace fs = std::filesystem;
@@ -119,6 +120,28 @@ agents::RunConfig load_run_config(const std::string& dir) {
 
 namespace {
 
+// The column names of a metrics.csv header.
+std::vector<std::string> split_columns(const std::string& header) {
+  std::vector<std::string> columns;
+  size_t start = 0;
+  for (size_t comma; (comma = header.find(',', start)) != std::string::npos; start = comma + 1)
+    columns.push_back(header.substr(start, comma - start));
+  columns.push_back(header.substr(start));
+  return columns;
+}
+
+// Text indented by four spaces: a code block in TensorBoard's Markdown rendering of a text summary.
+std::string indented(const std::string& text) {
+  std::string out;
+  bool line_start = true;
+  for (char c : text) {
+    if (line_start && c != '\n') out += "    ";
+    out += c;
+    line_start = c == '\n';
+  }
+  return out;
+}
+
 // UTC time as ISO 8601, to the second.
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
@@ -193,6 +216,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
     std::error_code ec;
     fs::remove(metrics_path, ec);
     fs::remove(summary_path, ec);
+    fs::remove_all(dir / "tb", ec);  // event files of a start that never wrote a checkpoint
   }
   LogFile log((dir / "log.txt").string());
   if (o.resume && !resume) {
@@ -231,6 +255,12 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
     std::ofstream metrics(metrics_path, std::ios::app);
     if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
     if (new_metrics) metrics << header << '\n' << std::flush;
+    const auto columns = split_columns(header);
+    std::unique_ptr<TensorBoardWriter> tensorboard;
+    if (config.log.tensorboard) {
+      tensorboard = std::make_unique<TensorBoardWriter>(dir / "tb");
+      if (tensorboard->first()) tensorboard->text("config", indented(config::to_yaml(config)), 0);
+    }
 
     spdlog::info("training {} on {} for {} env steps (seed {}, device {}, {} thread(s)) into {}", config.algo,
                  config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
@@ -271,6 +301,13 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
           for (const auto& [name, value] : s.values) row += "," + num(value);
           metrics << row << '\n' << std::flush;
           if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
+          if (tensorboard) {
+            std::vector<double> values{static_cast<double>(s.iteration), static_cast<double>(s.env_steps), wall,
+                                       ev.mean, ev.std, s.train_return};
+            if (config.env.cost) values.push_back(ev.cost);
+            for (const auto& [name, value] : s.values) values.push_back(value);
+            tensorboard->scalars(columns, values, s.env_steps);
+          }
           summary.final_return = ev.mean;
           summary.final_return_std = ev.std;
           summary.final_cost = ev.cost;

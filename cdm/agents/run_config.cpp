@@ -12,6 +12,11 @@ void EvalConfig::visit(config::Visitor& v) {
           config::closed(1, 1000000));
 }
 
+void LogConfig::visit(config::Visitor& v) {
+  v.field("tensorboard", tensorboard,
+          "TensorBoard event files in DIR/tb/: every metrics.csv column at its env step, the config as text");
+}
+
 RunConfig::RunConfig(std::string algo_name, std::unique_ptr<AlgorithmSettings> settings, std::vector<std::string> known)
     : algo(std::move(algo_name)), settings_of_(algo), settings_(std::move(settings)), known_(std::move(known)) {
   if (!settings_) throw Error("RunConfig: no settings for algorithm '" + algo + "'");
@@ -26,6 +31,7 @@ RunConfig::RunConfig(const RunConfig& o)
       threads(o.threads),
       env(o.env),
       eval(o.eval),
+      log(o.log),
       settings_of_(o.settings_of_),
       settings_(o.settings_->clone()),
       known_(o.known_) {}
@@ -48,6 +54,7 @@ void RunConfig::visit_common(config::Visitor& v) {
   v.field("threads", threads, "LibTorch intra-op threads", config::closed(1, 256));
   v.section("env", env, "environment");
   v.section("eval", eval, "evaluation and checkpoints");
+  v.section("log", log, "what a run writes beside metrics.csv");
 }
 
 void RunConfig::validate() const {

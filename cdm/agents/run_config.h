@@ -39,6 +39,12 @@ struct EvalConfig : config::Section {
   void visit(config::Visitor& v) override;
 };
 
+// What a run writes beside metrics.csv (config section `log`).
+struct LogConfig : config::Section {
+  bool tensorboard = true;
+  void visit(config::Visitor& v) override;
+};
+
 class RunConfig : public config::Section {
  public:
   std::string algo = "cdm";
@@ -48,6 +54,7 @@ class RunConfig : public config::Section {
   int threads = 1;
   envs::EnvOptions env;
   EvalConfig eval;
+  LogConfig log;
 
   // A run of algorithm `algo` with its default settings; `known` lists the valid values of the
   // `algo` key (every registered algorithm).

@@ -24,11 +24,11 @@ namespace {
 
 using KeyValues = std::vector<std::pair<std::string, std::string>>;
 
-// Every setting of a run but those that do not change what is learnt: seed, device, threads.
+// Every setting of a run but those that do not change what is learnt: seed, device, threads, log.*.
 KeyValues setting_values(agents::RunConfig c) {
   KeyValues out;
   for (auto& kv : config::values(c)) {
-    if (kv.first == "seed" || kv.first == "device" || kv.first == "threads") continue;
+    if (kv.first == "seed" || kv.first == "device" || kv.first == "threads" || kv.first.rfind("log.", 0) == 0) continue;
     out.push_back(std::move(kv));
   }
   return out;

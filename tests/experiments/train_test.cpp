@@ -3,8 +3,10 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -17,6 +19,7 @@
 #include "cdm/core/file_lock.h"
 #include "experiments/algorithms.h"
 #include "experiments/run.h"
+#include "experiments/tensorboard.h"
 #include "tests/support/error_of.h"
 #include "tests/support/metrics_rows.h"
 #include "tests/support/run_cli.h"
@@ -485,6 +488,27 @@ TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
   EXPECT_EQ(nlohmann::json::parse(read_file(dir / "summary.json"))["status"], "finished");
 }
 
+namespace {
+
+// The scalars of a run's event files by env step, as their bits (NaN equals NaN), wall-clock tags
+// aside; a step written twice is a failure (TensorBoard would draw it twice).
+std::map<int64_t, std::vector<std::pair<std::string, uint32_t>>> tensorboard_rows(const fs::path& tb) {
+  std::map<int64_t, std::vector<std::pair<std::string, uint32_t>>> rows;
+  for (const auto& e : experiments::read_event_dir(tb)) {
+    if (e.scalars.empty()) continue;
+    EXPECT_EQ(rows.count(e.step), 0u) << "step " << e.step << " written twice in " << tb;
+    auto& row = rows[e.step];
+    for (const auto& [tag, v] : e.scalars) {
+      uint32_t bits;
+      std::memcpy(&bits, &v, sizeof bits);
+      if (tag.rfind("time/", 0) != 0) row.emplace_back(tag, bits);
+    }
+  }
+  return rows;
+}
+
+}  // namespace
+
 // Outside the anonymous namespace: the test classes GoogleTest derives from a fixture have external
 // linkage, and a fixture of internal linkage draws -Wsubobject-linkage where the file is compiled
 // inside a unity batch.
@@ -513,6 +537,14 @@ TEST_P(ExactResume, AStoppedAndResumedRunEqualsTheUninterruptedOne) {
             cdm::test::metrics_without_timings(tmp.path() / "whole" / "metrics.csv"));
   EXPECT_EQ(resumed.final_return, whole.final_return);
   EXPECT_EQ(resumed.env_steps, whole.env_steps);
+  // Its TensorBoard files (one per process) hold every evaluation once, with the uninterrupted
+  // run's values.
+  const auto tb = tensorboard_rows(dir / "tb");
+  EXPECT_EQ(tb, tensorboard_rows(tmp.path() / "whole" / "tb"));
+  EXPECT_EQ(tb.size() + 1, cdm::test::metrics_without_timings(dir / "metrics.csv").size());  // + its header
+  int files = 0;
+  for ([[maybe_unused]] const auto& f : fs::directory_iterator(dir / "tb")) ++files;
+  EXPECT_EQ(files, 2);
 }
 
 INSTANTIATE_TEST_SUITE_P(
