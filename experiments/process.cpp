@@ -1,8 +1,12 @@
 #include "experiments/process.h"
 
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 
+#include <sys/prctl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace cdm::experiments {
 
@@ -26,6 +30,16 @@ int run_shell(const std::string& command, std::string& output) {
   for (size_t n; (n = std::fread(buf, 1, sizeof(buf), p)) > 0;) output.append(buf, n);
   const int status = ::pclose(p);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void stop_with_parent_if_asked() {
+  const char* v = std::getenv(kStopWithParentVariable);
+  if (!v || !*v) return;
+  char* end = nullptr;
+  const long parent = std::strtol(v, &end, 10);
+  if (*end != '\0' || parent <= 1) return;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (::getppid() != parent) ::raise(SIGTERM);  // the parent died before the request took effect
 }
 
 }  // namespace cdm::experiments

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <ostream>
 #include <sstream>
 #include <thread>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "cdm/core/error.h"
+#include "cdm/core/file_lock.h"
 #include "experiments/commands/commands.h"
 #include "experiments/process.h"
 #include "experiments/run.h"
@@ -76,6 +78,15 @@ int run_sweep(const SweepArgs& a, std::ostream& out) {
   std::istringstream words(a.slurm_args);
   for (std::string w; words >> w;) o.slurm_args.push_back(w);
   fs::create_directories(dir);
+  // One coordinator per sweep directory: a second is refused at once, naming the first.
+  std::unique_ptr<FileLock> lock;
+  try {
+    lock = std::make_unique<FileLock>((fs::path(dir) / "sweep.lock").string());
+  } catch (const LockedError& e) {
+    throw InputError(fmt::format("sweep directory '{}' is in use by another `cdm sweep` (process {}); wait for it to "
+                                 "end or stop it",
+                                 dir, e.holder()));
+  }
   const auto r = a.backend == "slurm" ? sweep::run_slurm(grid, o, std::cerr) : sweep::run_local(grid, o, std::cerr);
   if (r.interrupted) {
     throw InterruptedError(fmt::format("sweep interrupted: {} of {} runs finished; run the same command to resume it",

@@ -13,6 +13,7 @@
 #include "experiments/algorithms.h"
 #include "experiments/commands/commands.h"
 #include "experiments/presets.h"
+#include "experiments/process.h"
 #include "experiments/run.h"
 
 namespace cdm::experiments {
@@ -112,6 +113,7 @@ int run_train(const TrainArgs& a, std::ostream& out) {
   opts.out_dir = dir;
   opts.resume = started;
   opts.preset = a.preset;
+  stop_with_parent_if_asked();
   const auto s = train_run(cfg, opts);
   out << fmt::format("final evaluation: {:.2f} ± {:.2f} (best {:.2f}) after {} env steps, {:.1f} s\n", s.final_return,
                      s.final_return_std, s.best_return, s.env_steps, s.wall_s);

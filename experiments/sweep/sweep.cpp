@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <ostream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -21,6 +22,7 @@
 
 #include "cdm/core/error.h"
 #include "cdm/core/stop_signals.h"
+#include "experiments/process.h"
 #include "experiments/run.h"
 
 extern char** environ;
@@ -94,8 +96,18 @@ pid_t spawn_logged(const std::string& program, const std::vector<std::string>& a
   argv.push_back(const_cast<char*>(program.c_str()));
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  // The worker stops (SIGTERM: it checkpoints after its current env step) when this process dies,
+  // even by SIGKILL: no orphan keeps training and holding its run's lock beside a later sweep.
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e) {
+    if (std::strncmp(*e, kStopWithParentVariable, std::strlen(kStopWithParentVariable)) != 0) env_strings.push_back(*e);
+  }
+  env_strings.push_back(fmt::format("{}={}", kStopWithParentVariable, ::getpid()));
+  std::vector<char*> envp;
+  for (auto& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw InputError(fmt::format("cannot start '{}': {}", program, std::strerror(rc)));
   return pid;
@@ -129,6 +141,7 @@ SweepResult run_local(const Grid& grid, const SweepOptions& o, std::ostream& err
     pid_t pid;
     Clock::time_point start;
   };
+  std::set<std::string> resumed;  // runs already restarted once after their process died
   std::vector<Running> running;
   double done_s = 0.0, done_steps = 0.0;  // of the runs finished by this sweep: the rate of the estimate
   const auto progress = [&] {
@@ -191,6 +204,11 @@ SweepResult run_local(const Grid& grid, const SweepOptions& o, std::ostream& err
         done_steps += static_cast<double>(x.run->config.steps);
       } else if (r.interrupted && code == kExitInterrupted) {
         // stopped at our request; its checkpoint is written
+      } else if (!r.interrupted && code > 128 && resumed.insert(x.run->name).second) {
+        // Killed by a signal (the OOM killer, a user): resumed from its checkpoint, once.
+        err << fmt::format("sweep: run {} was killed ({}); resuming it from its checkpoint\n", x.run->name,
+                           strsignal(code - 128));
+        queue.push_front(x.run);
       } else {
         r.failed.push_back(x.run->name);
         err << fmt::format("sweep: run {} failed (exit {}); the last lines of {}:\n", x.run->name, code,

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -19,8 +20,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cdm/core/file_lock.h"
 #include "experiments/metrics_file.h"
 #include "experiments/report/statistics.h"
+#include "tests/support/metrics_rows.h"
 #include "tests/support/run_cli.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/read_file.h"
@@ -240,6 +243,105 @@ axes: {seed: [0, 1]}
     const auto m = cdm::experiments::read_metrics_file((out / r / "metrics.csv").string());
     EXPECT_EQ(m.rows.size(), 30u) << r;  // one row per iteration, none twice
   }
+}
+
+namespace {
+
+// Two SAC runs on Pendulum of a few seconds each, checkpointed every iteration.
+const char* const kFaultGrid = R"(base:
+  algo: sac
+  env.name: pendulum
+  steps: 3000
+  eval.episodes: 1
+  schedule.warmup_steps: 100
+  schedule.iteration_steps: 100
+  sac.hidden_width: 16
+  sac.batch_size: 32
+axes: {seed: [0, 1]}
+)";
+const std::vector<std::string> kFaultRuns{"pendulum-sac-s0", "pendulum-sac-s1"};
+
+bool wait_for(const std::function<bool()>& condition, double seconds) {
+  for (int i = 0; i < static_cast<int>(seconds * 10); ++i) {
+    if (condition()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return condition();
+}
+
+// Whether some process holds the lock of `path` (its PID, else 0). The probe takes the lock for an
+// instant when it is free: call it only where no process is about to take it.
+long lock_holder(const fs::path& path) {
+  if (!fs::exists(path)) return 0;
+  try {
+    cdm::FileLock probe(path.string());
+    return 0;
+  } catch (const cdm::LockedError& e) {
+    return e.holder() > 0 ? e.holder() : -1;
+  }
+}
+
+}  // namespace
+
+TEST(Sweep, ASecondCoordinatorOnOneDirectoryIsRefusedNamingTheFirst) {
+  cdm::test::TempDir tmp;
+  const auto grid = tmp.write("grid.yaml", kFaultGrid);
+  const auto out = tmp.path() / "sweep";
+  const pid_t first = start({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "1"}, tmp.path() / "a.log");
+  // Its first run's directory exists once it holds the sweep's lock.
+  ASSERT_TRUE(wait_for([&] { return fs::exists(out / kFaultRuns[0]); }, 60)) << read_file(tmp.path() / "a.log");
+  EXPECT_EQ(lock_holder(out / "sweep.lock"), first);
+  const auto second = cdm_program({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "1"}, tmp.path() / "b.log");
+  EXPECT_EQ(second.code, 1);
+  EXPECT_THAT(second.output, HasSubstr(fmt::format("is in use by another `cdm sweep` (process {})", first)));
+  ::kill(first, SIGTERM);
+  EXPECT_EQ(wait_exit(first), 3) << read_file(tmp.path() / "a.log");
+}
+
+TEST(Sweep, AKilledWorkerIsResumedAndAKilledCoordinatorsWorkersStop) {
+  cdm::test::TempDir tmp;
+  const auto grid = tmp.write("grid.yaml", kFaultGrid);
+  const auto whole = tmp.path() / "whole";
+  ASSERT_EQ(cdm_program({"sweep", "--grid", grid, "--out", whole.string(), "--jobs", "2"}, tmp.path() / "w.log").code, 0);
+  const auto same_as_whole = [&](const fs::path& out) {
+    for (const auto& r : kFaultRuns) {
+      EXPECT_EQ(summary_status(out / r), "finished") << r;
+      EXPECT_EQ(cdm::test::metrics_without_timings(out / r / "metrics.csv"),
+                cdm::test::metrics_without_timings(whole / r / "metrics.csv"))
+          << r;
+    }
+  };
+
+  // A worker killed as the OOM killer kills: the sweep resumes its run from its checkpoint.
+  const auto a = tmp.path() / "a";
+  const pid_t sweep_a = start({"sweep", "--grid", grid, "--out", a.string(), "--jobs", "2"}, tmp.path() / "a.log");
+  ASSERT_TRUE(wait_for([&] { return fs::exists(a / kFaultRuns[0] / "checkpoints" / "latest.pt"); }, 120));
+  const long worker = lock_holder(a / kFaultRuns[0] / "lock");
+  ASSERT_GT(worker, 0);
+  ::kill(static_cast<pid_t>(worker), SIGKILL);
+  EXPECT_EQ(wait_exit(sweep_a), 0) << read_file(tmp.path() / "a.log");
+  EXPECT_THAT(read_file(tmp.path() / "a.log"),
+              HasSubstr("sweep: run pendulum-sac-s0 was killed (Killed); resuming it from its checkpoint"));
+  same_as_whole(a);
+
+  // The coordinator killed: its workers stop with a checkpoint (none keeps training or holds its
+  // run's lock), and the same command finishes the sweep.
+  const auto b = tmp.path() / "b";
+  const pid_t sweep_b = start({"sweep", "--grid", grid, "--out", b.string(), "--jobs", "2"}, tmp.path() / "b.log");
+  ASSERT_TRUE(wait_for([&] {
+    return fs::exists(b / kFaultRuns[0] / "checkpoints" / "latest.pt") &&
+           fs::exists(b / kFaultRuns[1] / "checkpoints" / "latest.pt");
+  }, 120));
+  ::kill(sweep_b, SIGKILL);
+  EXPECT_EQ(wait_exit(sweep_b), 128 + SIGKILL);
+  for (const auto& r : kFaultRuns) {
+    EXPECT_TRUE(wait_for([&] { return lock_holder(b / r / "lock") == 0; }, 60)) << r << " is still trained by an orphan";
+    const auto status = summary_status(b / r);
+    EXPECT_TRUE(status == "interrupted" || status == "finished") << r << ": " << status;
+  }
+  const auto again = cdm_program({"sweep", "--grid", grid, "--out", b.string(), "--jobs", "2"}, tmp.path() / "c.log");
+  ASSERT_EQ(again.code, 0) << again.output;
+  same_as_whole(b);
 }
 
 TEST(Sweep, DryRunListsTheRunsTheirStateAndCommands) {
