@@ -112,13 +112,15 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
         ++colour;
         continue;
       }
+      // The series' own colour where it has one (a method keeps its colour in every figure), its
+      // place in the panel otherwise; its band takes the same.
+      const size_t c = s.colour >= 0 ? static_cast<size_t>(s.colour) : colour;
       if (band) {
         plot += fmt::format("{}{} index {} using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb {} "
                             "notitle",
-                            plot.empty() ? "" : ", ", q(dat), block, q(colour_of(colour)));
+                            plot.empty() ? "" : ", ", q(dat), block, q(colour_of(c)));
       }
       // A series of one or two points (a run with one evaluation) shows them.
-      const size_t c = s.colour >= 0 ? static_cast<size_t>(s.colour) : colour;
       plot += fmt::format("{}{} index {} using 1:2 with {} lw 2 lc rgb {} dt {} title {}", plot.empty() ? "" : ", ",
                           q(dat), block, points <= 2 ? "linespoints pt 7 ps 1.2" : "lines", q(colour_of(c)),
                           1 + c / kColours.size(), q(s.title));
