@@ -14,6 +14,12 @@ namespace {
 int run_report(const report::ReportOptions& o, std::ostream& out) {
   const auto rep = report::write_report(o);
   out << fmt::format("report of {} runs in {} groups: {}/report.md\n", rep.runs.size(), rep.groups.size(), o.out_dir);
+  if (!rep.skipped.empty()) {
+    out << fmt::format("skipped {} run{} without a first evaluation yet:", rep.skipped.size(),
+                       rep.skipped.size() == 1 ? "" : "s");
+    for (const auto& d : rep.skipped) out << ' ' << d;
+    out << '\n';
+  }
   for (const auto& f : rep.figures) out << "figure: " << f << '\n';
   return 0;
 }

@@ -287,7 +287,21 @@ std::vector<Panel> run_panels(const RunData& r) {
 
 Report build_report(const ReportOptions& o) {
   Report rep;
-  for (const auto& dir : find_run_dirs(o.runs)) rep.runs.push_back(read_run(dir));
+  // A run of a sweep still starting (no metrics.csv, its header not yet written, no evaluation row)
+  // is left out and counted, so a report made while a sweep writes never fails on it.
+  for (const auto& dir : find_run_dirs(o.runs)) {
+    auto r = read_run(dir);
+    if (r.metrics.rows.empty()) {
+      rep.skipped.push_back(dir);
+    } else {
+      rep.runs.push_back(std::move(r));
+    }
+  }
+  if (rep.runs.empty()) {
+    throw InputError(fmt::format("no run under {} has a first evaluation yet ({} started)",
+                                 o.runs.size() == 1 ? "'" + o.runs[0] + "'" : std::string("the given paths"),
+                                 rep.skipped.size()));
+  }
   rep.groups = make_groups(rep.runs);
 
   std::vector<std::string> env_names;
@@ -473,8 +487,11 @@ Report write_report(const ReportOptions& o) {
   std::string md;
   size_t finished = 0;
   for (const auto& r : rep.runs) finished += r.finished() ? 1 : 0;
-  md += fmt::format("# Report: {} run{} ({} finished), {} group{}\n\n", rep.runs.size(), rep.runs.size() == 1 ? "" : "s",
-                    finished, rep.groups.size(), rep.groups.size() == 1 ? "" : "s");
+  md += fmt::format("# Report: {} run{} ({} finished), {} group{}{}\n\n", rep.runs.size(), rep.runs.size() == 1 ? "" : "s",
+                    finished, rep.groups.size(), rep.groups.size() == 1 ? "" : "s",
+                    rep.skipped.empty() ? std::string()
+                                        : fmt::format("; {} run{} without a first evaluation left out", rep.skipped.size(),
+                                                      rep.skipped.size() == 1 ? "" : "s"));
   std::string sources;
   for (const auto& p : o.runs) sources += (sources.empty() ? "`" : ", `") + p + "`";
   md += fmt::format(

@@ -78,6 +78,7 @@ struct EnvScores {
 
 struct Report {
   std::vector<RunData> runs;
+  std::vector<std::string> skipped;  // run directories without a first evaluation yet (left out)
   std::vector<Group> groups;      // by environment, then label
   std::vector<EnvScores> envs;
   std::string markdown;

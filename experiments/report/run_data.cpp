@@ -72,7 +72,11 @@ RunData read_run(const std::string& dir) {
     }
   }
   const auto metrics_path = d / "metrics.csv";
-  if (fs::exists(metrics_path)) r.metrics = read_metrics_file(metrics_path.string());
+  // An empty file is a run whose header is not written yet (it has no rows).
+  std::error_code ec;
+  if (fs::exists(metrics_path) && fs::file_size(metrics_path, ec) > 0 && !ec) {
+    r.metrics = read_metrics_file(metrics_path.string());
+  }
   const auto returns = r.metrics.column("eval_return");
   r.best_return = kNaN;
   for (double x : returns) {

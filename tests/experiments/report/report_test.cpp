@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "cdm/core/config.h"
+#include "cdm/core/error.h"
 #include "experiments/algorithms.h"
 #include "experiments/report/report.h"
 #include "experiments/report/statistics.h"
@@ -137,4 +138,37 @@ TEST(Report, HoldingCartPolesMaximumIsMeasuredAfterItIsFirstReached) {
   EXPECT_THAT(rep.markdown, HasSubstr("## Provenance"));
   EXPECT_THAT(rep.markdown, HasSubstr("| 4 | commit `0123abc (modified)`, Release build, GEMM onednn, BLAS kernel Zen, "
                                       "CPU Test CPU (vector path avx2) |"));
+}
+
+TEST(Report, RunsWithoutAFirstEvaluationAreLeftOutAndCounted) {
+  cdm::test::TempDir tmp;
+  const auto runs = tmp.path() / "sweep";
+  write_run(runs / "a", "cdm", "pendulum", 0, {-900, -300});
+  {  // a partly written last row (a writer mid-line) is not read
+    std::ofstream m(runs / "a" / "metrics.csv", std::ios::app);
+    m << "3,3000,3,-2";
+  }
+  // A run whose metrics.csv was just created, one with its header only, one without the file.
+  for (const char* name : {"empty", "header", "none"}) {
+    write_run(runs / name, "cdm", "pendulum", 1, {-500});
+    fs::remove(runs / name / "summary.json");
+  }
+  std::ofstream(runs / "empty" / "metrics.csv", std::ios::trunc).flush();
+  std::ofstream(runs / "header" / "metrics.csv", std::ios::trunc) << "iteration,env_steps,wall_s,eval_return,eval_return_std\n";
+  fs::remove(runs / "none" / "metrics.csv");
+  auto o = options(runs);
+  o.out_dir = (tmp.path() / "report").string();
+  const auto rep = write_report(o);
+  ASSERT_EQ(rep.runs.size(), 1u);
+  EXPECT_EQ(rep.runs[0].metrics.rows.size(), 2u);
+  EXPECT_EQ(rep.skipped.size(), 3u);
+  EXPECT_THAT(rep.markdown, HasSubstr("3 runs without a first evaluation left out"));
+  // Nothing to report yet is an error that says so.
+  auto only_started = options(runs / "header");
+  try {
+    build_report(only_started);
+    FAIL() << "a report of no evaluation was made";
+  } catch (const cdm::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("has a first evaluation yet"));
+  }
 }

@@ -344,6 +344,34 @@ TEST(Sweep, AKilledWorkerIsResumedAndAKilledCoordinatorsWorkersStop) {
   same_as_whole(b);
 }
 
+TEST(Sweep, AReportMadeWhileTheSweepWritesNeverFails) {
+  cdm::test::TempDir tmp;
+  const auto grid = tmp.write("grid.yaml", kFaultGrid);
+  const auto out = tmp.path() / "sweep";
+  const pid_t sweep = start({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "2"}, tmp.path() / "a.log");
+  int made = 0, skipped_some = 0, attempts = 0;
+  int status = 0;
+  while (::waitpid(sweep, &status, WNOHANG) == 0) {
+    if (!fs::exists(out)) continue;
+    const auto r = cdm::test::run_cli({"report", "--runs", out.string(), "--out", (tmp.path() / "r").string(),
+                                       "--bootstrap", "20", "--random-episodes", "1"});
+    ++attempts;
+    if (r.code == 0) {
+      ++made;
+      if (r.out.find("without a first evaluation yet") != std::string::npos) ++skipped_some;
+    } else {
+      // Only before any run has evaluated may it refuse, and then it says so.
+      EXPECT_THAT(r.err, ::testing::AnyOf(HasSubstr("has a first evaluation yet"), HasSubstr("holds no run directory")))
+          << r.err;
+      EXPECT_EQ(made, 0) << r.err;
+    }
+  }
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_file(tmp.path() / "a.log");
+  EXPECT_GT(made, 0) << attempts << " attempts";
+  RecordProperty("reports", made);
+  RecordProperty("reports_with_skipped_runs", skipped_some);
+}
+
 TEST(Sweep, DryRunListsTheRunsTheirStateAndCommands) {
   cdm::test::TempDir tmp;
   const auto grid = tmp.write("grid.yaml", "base: {algo: sac, steps: 500}\naxes: {seed: [0, 1], env.name: [pendulum]}\n");
