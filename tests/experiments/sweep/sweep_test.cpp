@@ -22,6 +22,7 @@
 
 #include "cdm/core/file_lock.h"
 #include "experiments/metrics_file.h"
+#include "experiments/process.h"
 #include "experiments/report/statistics.h"
 #include "tests/support/metrics_rows.h"
 #include "tests/support/run_cli.h"
@@ -370,6 +371,53 @@ TEST(Sweep, AReportMadeWhileTheSweepWritesNeverFails) {
   EXPECT_GT(made, 0) << attempts << " attempts";
   RecordProperty("reports", made);
   RecordProperty("reports_with_skipped_runs", skipped_some);
+}
+
+TEST(Sweep, AFullDiskFailsItsRunsWithoutDamageAndTheSameCommandFinishesOnceSpaceIsFreed) {
+  cdm::test::TempDir tmp;
+  const auto grid = tmp.write("grid.yaml", kFaultGrid);
+  const auto whole = tmp.path() / "whole";
+  ASSERT_EQ(cdm_program({"sweep", "--grid", grid, "--out", whole.string(), "--jobs", "2"}, tmp.path() / "w.log").code, 0);
+  // A filesystem of 400 KiB: the runs' checkpoints (about 150 KB each at the end, written beside the
+  // previous one) do not fit.
+  const auto disk = tmp.path() / "disk";
+  fs::create_directories(disk);
+  std::string out_text;
+  if (cdm::experiments::run_shell("mount -t tmpfs -o size=400k tmpfs '" + disk.string() + "' 2>&1", out_text) != 0) {
+    GTEST_SKIP() << "no small filesystem can be made here (mount -t tmpfs: " << out_text << ")";
+  }
+  struct Unmount {
+    fs::path p;
+    ~Unmount() {
+      std::string ignored;
+      cdm::experiments::run_shell("umount '" + p.string() + "'", ignored);
+    }
+  } unmount{disk};
+  const auto out = disk / "sweep";
+  const auto full = cdm_program({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "2"}, tmp.path() / "a.log");
+  EXPECT_EQ(full.code, 1) << full.output;
+  EXPECT_THAT(full.output, HasSubstr("runs failed"));
+  for (const auto& r : kFaultRuns) {  // each run's error names the file it could not write
+    EXPECT_THAT(full.output, ::testing::ContainsRegex("error: cannot write '[^']*" + r + "/[^']*': No space left on device"))
+        << r;
+  }
+  // Every checkpoint left behind loads.
+  for (const auto& r : kFaultRuns) {
+    if (!fs::exists(out / r / "checkpoints" / "latest.pt")) continue;
+    const auto ev = cdm_program({"eval", "--run", (out / r).string(), "--episodes", "1"}, tmp.path() / "e.log");
+    EXPECT_EQ(ev.code, 0) << r << ": " << ev.output;
+  }
+  // Space freed: the same command finishes the sweep with the uninterrupted sweep's metrics.
+  ASSERT_EQ(cdm::experiments::run_shell("mount -o remount,size=16m '" + disk.string() + "' 2>&1", out_text), 0)
+      << out_text;
+  const auto again = cdm_program({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "2"}, tmp.path() / "b.log");
+  ASSERT_EQ(again.code, 0) << again.output;
+  for (const auto& r : kFaultRuns) {
+    EXPECT_EQ(summary_status(out / r), "finished") << r;
+    EXPECT_EQ(cdm::test::metrics_without_timings(out / r / "metrics.csv"),
+              cdm::test::metrics_without_timings(whole / r / "metrics.csv"))
+        << r;
+  }
 }
 
 TEST(Sweep, DryRunListsTheRunsTheirStateAndCommands) {
