@@ -378,12 +378,12 @@ TEST(Sweep, AFullDiskFailsItsRunsWithoutDamageAndTheSameCommandFinishesOnceSpace
   const auto grid = tmp.write("grid.yaml", kFaultGrid);
   const auto whole = tmp.path() / "whole";
   ASSERT_EQ(cdm_program({"sweep", "--grid", grid, "--out", whole.string(), "--jobs", "2"}, tmp.path() / "w.log").code, 0);
-  // A filesystem of 400 KiB: the runs' checkpoints (about 150 KB each at the end, written beside the
-  // previous one) do not fit.
+  // A filesystem of 256 KiB: not even one run fits, whatever the other does (its last checkpoint,
+  // about 150 KB, is written beside the previous one before that is replaced).
   const auto disk = tmp.path() / "disk";
   fs::create_directories(disk);
   std::string out_text;
-  if (cdm::experiments::run_shell("mount -t tmpfs -o size=400k tmpfs '" + disk.string() + "' 2>&1", out_text) != 0) {
+  if (cdm::experiments::run_shell("mount -t tmpfs -o size=256k tmpfs '" + disk.string() + "' 2>&1", out_text) != 0) {
     GTEST_SKIP() << "no small filesystem can be made here (mount -t tmpfs: " << out_text << ")";
   }
   struct Unmount {
