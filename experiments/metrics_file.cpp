@@ -73,8 +73,6 @@ std::vector<double> Metrics::column(const std::string& name) const {
   return out;
 }
 
-namespace {
-
 std::vector<std::string> split_fields(const std::string& line) {
   std::vector<std::string> fields;
   std::string field;
@@ -83,8 +81,6 @@ std::vector<std::string> split_fields(const std::string& line) {
   if (!line.empty() && line.back() == ',') fields.emplace_back();
   return fields;
 }
-
-}  // namespace
 
 Metrics read_metrics(std::istream& in, const std::string& source) {
   Metrics m;

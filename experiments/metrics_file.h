@@ -40,6 +40,8 @@ struct Metrics {
 // before its newline (a run still writing, or killed) is left out; a row with another number of
 // fields or a field that is not a number throws cdm::InputError naming `source` and the line.
 Metrics read_metrics(std::istream& in, const std::string& source);
+// The comma-separated fields of one metrics.csv line (a trailing comma ends with an empty field).
+std::vector<std::string> split_fields(const std::string& line);
 // Same from a file; an unreadable file is an InputError.
 Metrics read_metrics_file(const std::string& path);
 

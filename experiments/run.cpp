@@ -120,16 +120,6 @@ agents::RunConfig load_run_config(const std::string& dir) {
 
 namespace {
 
-// The column names of a metrics.csv header.
-std::vector<std::string> split_columns(const std::string& header) {
-  std::vector<std::string> columns;
-  size_t start = 0;
-  for (size_t comma; (comma = header.find(',', start)) != std::string::npos; start = comma + 1)
-    columns.push_back(header.substr(start, comma - start));
-  columns.push_back(header.substr(start));
-  return columns;
-}
-
 // Text indented by four spaces: a code block in TensorBoard's Markdown rendering of a text summary.
 std::string indented(const std::string& text) {
   std::string out;
@@ -255,7 +245,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
     std::ofstream metrics(metrics_path, std::ios::app);
     if (!metrics) throw Error(fmt::format("cannot write '{}'", metrics_path));
     if (new_metrics) metrics << header << '\n' << std::flush;
-    const auto columns = split_columns(header);
+    const auto columns = split_fields(header);
     std::unique_ptr<TensorBoardWriter> tensorboard;
     if (config.log.tensorboard) {
       tensorboard = std::make_unique<TensorBoardWriter>(dir / "tb");

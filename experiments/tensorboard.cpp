@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "cdm/core/error.h"
 
@@ -305,7 +306,16 @@ TensorBoardWriter::TensorBoardWriter(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error(fmt::format("cannot create '{}': {}", dir.string(), ec.message()));
-  for (const auto& e : read_event_dir(dir)) last_step_ = std::max(last_step_, e.step);
+  // The steps already written; a damaged earlier file (not one cut off at its end, which reads
+  // whole up to the cut) is left alone with a warning: logging never stops a run from resuming.
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().filename().string().find("tfevents") == std::string::npos) continue;
+    try {
+      for (const auto& r : read_tfrecords(entry.path())) last_step_ = std::max(last_step_, decode_event(r).step);
+    } catch (const InputError& e) {
+      spdlog::warn("TensorBoard: {} (its steps may be written again)", e.what());
+    }
+  }
   const auto now = std::chrono::system_clock::now().time_since_epoch();
   const std::string base =
       fmt::format("events.out.tfevents.{}.{}", std::chrono::duration_cast<std::chrono::seconds>(now).count(), host_name());

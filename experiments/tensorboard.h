@@ -54,7 +54,8 @@ class TensorBoardWriter {
  public:
   // A new event file in `dir` (created when missing). Steps at or below the largest step already
   // in the directory's event files are not written again: a resumed run re-makes the rows after
-  // its checkpoint, which an earlier process may have written, and TensorBoard shows one curve.
+  // its checkpoint, which an earlier process may have written, and TensorBoard shows one curve. An
+  // earlier file that fails its CRC is skipped with a warning: logging never stops a resume.
   explicit TensorBoardWriter(const std::filesystem::path& dir);
   // Whether the directory held no event before this writer (the config text is written once).
   bool first() const { return last_step_ < 0; }

@@ -98,11 +98,12 @@ pid_t spawn_logged(const std::string& program, const std::vector<std::string>& a
   argv.push_back(nullptr);
   // The worker stops (SIGTERM: it checkpoints after its current env step) when this process dies,
   // even by SIGKILL: no orphan keeps training and holding its run's lock beside a later sweep.
+  const std::string name = std::string(kStopWithParentVariable) + "=";
   std::vector<std::string> env_strings;
   for (char** e = environ; *e; ++e) {
-    if (std::strncmp(*e, kStopWithParentVariable, std::strlen(kStopWithParentVariable)) != 0) env_strings.push_back(*e);
+    if (std::strncmp(*e, name.c_str(), name.size()) != 0) env_strings.push_back(*e);
   }
-  env_strings.push_back(fmt::format("{}={}", kStopWithParentVariable, ::getpid()));
+  env_strings.push_back(name + std::to_string(::getpid()));
   std::vector<char*> envp;
   for (auto& e : env_strings) envp.push_back(e.data());
   envp.push_back(nullptr);

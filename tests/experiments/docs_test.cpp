@@ -75,7 +75,8 @@ std::set<std::string> anchors_of(const fs::path& md) {
 }
 
 // A path named in backticks that should exist: it starts at one of the repository's top-level
-// folders, has no placeholder and ends with a file extension or a slash.
+// folders, holds only path characters (a pattern such as `experiments/configs/<algo>/` is not
+// taken for a path) and ends with a file extension or a slash.
 bool names_a_repository_path(const std::string& s) {
   static const std::regex path(
       R"(^(cdm|envs|baselines|experiments|tests|bench|fuzz|cmake|docs)/[A-Za-z0-9_./-]*(\.[a-z]+|/)$)");

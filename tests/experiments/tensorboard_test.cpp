@@ -144,3 +144,22 @@ TEST(TensorBoard, ARunWritesItsConfigAndEveryEvaluation) {
   EXPECT_FALSE(fs::exists(tmp.path() / "quiet" / "tb"));
   EXPECT_TRUE(fs::exists(tmp.path() / "quiet" / "metrics.csv"));
 }
+
+TEST(TensorBoard, ADamagedEarlierFileDoesNotStopANewWriter) {
+  cdm::test::TempDir tmp;
+  const auto dir = tmp.path() / "tb";
+  fs::create_directories(dir);
+  TbEvent e;
+  e.step = 500;
+  e.scalars = {{"eval/return", 1.0f}};
+  std::string damaged = tfrecord(encode_event(e));
+  damaged[14] ^= 1;  // a byte of the event
+  std::ofstream(dir / "events.out.tfevents.1.host", std::ios::binary) << damaged;
+  TensorBoardWriter w(dir);
+  EXPECT_TRUE(w.first());  // nothing readable before it
+  w.scalars({"eval_return"}, {2.0}, 100);
+  const auto records = read_tfrecords(w.path());
+  ASSERT_EQ(records.size(), 2u);  // the file version, the scalar
+  EXPECT_EQ(decode_event(records[1]).scalars.at(0).second, 2.0f);
+}
+

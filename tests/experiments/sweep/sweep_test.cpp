@@ -101,6 +101,40 @@ std::vector<std::string> fields(const std::string& line) {
   return out;
 }
 
+// Two SAC runs on Pendulum of a few seconds each, checkpointed every iteration.
+const char* const kTwoSacRuns = R"(base:
+  algo: sac
+  env.name: pendulum
+  steps: 3000
+  eval.episodes: 1
+  schedule.warmup_steps: 100
+  schedule.iteration_steps: 100
+  sac.hidden_width: 16
+  sac.batch_size: 32
+axes: {seed: [0, 1]}
+)";
+const std::vector<std::string> kSacRunNames{"pendulum-sac-s0", "pendulum-sac-s1"};
+
+bool wait_for(const std::function<bool()>& condition, double seconds) {
+  for (int i = 0; i < static_cast<int>(seconds * 10); ++i) {
+    if (condition()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return condition();
+}
+
+// Whether some process holds the lock of `path` (its PID, else 0). The probe takes the lock for an
+// instant when it is free: call it only where no process is about to take it.
+long lock_holder(const fs::path& path) {
+  if (!fs::exists(path)) return 0;
+  try {
+    cdm::FileLock probe(path.string());
+    return 0;
+  } catch (const cdm::LockedError& e) {
+    return e.holder() > 0 ? e.holder() : -1;
+  }
+}
+
 }  // namespace
 
 TEST(Sweep, AFourRunLocalSweepTrainsEveryRunAndItsReportRecomputesFromThem) {
@@ -211,27 +245,14 @@ variants:
 
 TEST(Sweep, AnInterruptedSweepResumesItsRunsFromTheirCheckpoints) {
   cdm::test::TempDir tmp;
-  const auto grid = tmp.write("grid.yaml", R"(base:
-  algo: sac
-  env.name: pendulum
-  steps: 3000
-  eval.episodes: 1
-  schedule.warmup_steps: 100
-  schedule.iteration_steps: 100
-  sac.hidden_width: 16
-  sac.batch_size: 32
-axes: {seed: [0, 1]}
-)");
+  const auto grid = tmp.write("grid.yaml", kTwoSacRuns);
   const auto out = tmp.path() / "sweep";
   const pid_t pid = start({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "2"}, tmp.path() / "a.log");
   // Stop it once both runs have a checkpoint.
-  for (int i = 0; i < 600; ++i) {
-    if (fs::exists(out / "pendulum-sac-s0/checkpoints/latest.pt") &&
-        fs::exists(out / "pendulum-sac-s1/checkpoints/latest.pt")) {
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  wait_for([&] {
+    return fs::exists(out / kSacRunNames[0] / "checkpoints" / "latest.pt") &&
+           fs::exists(out / kSacRunNames[1] / "checkpoints" / "latest.pt");
+  }, 60);
   ::kill(pid, SIGTERM);
   EXPECT_EQ(wait_exit(pid), 3) << read_file(tmp.path() / "a.log");
   const auto log = read_file(tmp.path() / "a.log");
@@ -246,51 +267,14 @@ axes: {seed: [0, 1]}
   }
 }
 
-namespace {
-
-// Two SAC runs on Pendulum of a few seconds each, checkpointed every iteration.
-const char* const kFaultGrid = R"(base:
-  algo: sac
-  env.name: pendulum
-  steps: 3000
-  eval.episodes: 1
-  schedule.warmup_steps: 100
-  schedule.iteration_steps: 100
-  sac.hidden_width: 16
-  sac.batch_size: 32
-axes: {seed: [0, 1]}
-)";
-const std::vector<std::string> kFaultRuns{"pendulum-sac-s0", "pendulum-sac-s1"};
-
-bool wait_for(const std::function<bool()>& condition, double seconds) {
-  for (int i = 0; i < static_cast<int>(seconds * 10); ++i) {
-    if (condition()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return condition();
-}
-
-// Whether some process holds the lock of `path` (its PID, else 0). The probe takes the lock for an
-// instant when it is free: call it only where no process is about to take it.
-long lock_holder(const fs::path& path) {
-  if (!fs::exists(path)) return 0;
-  try {
-    cdm::FileLock probe(path.string());
-    return 0;
-  } catch (const cdm::LockedError& e) {
-    return e.holder() > 0 ? e.holder() : -1;
-  }
-}
-
-}  // namespace
 
 TEST(Sweep, ASecondCoordinatorOnOneDirectoryIsRefusedNamingTheFirst) {
   cdm::test::TempDir tmp;
-  const auto grid = tmp.write("grid.yaml", kFaultGrid);
+  const auto grid = tmp.write("grid.yaml", kTwoSacRuns);
   const auto out = tmp.path() / "sweep";
   const pid_t first = start({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "1"}, tmp.path() / "a.log");
   // Its first run's directory exists once it holds the sweep's lock.
-  ASSERT_TRUE(wait_for([&] { return fs::exists(out / kFaultRuns[0]); }, 60)) << read_file(tmp.path() / "a.log");
+  ASSERT_TRUE(wait_for([&] { return fs::exists(out / kSacRunNames[0]); }, 60)) << read_file(tmp.path() / "a.log");
   EXPECT_EQ(lock_holder(out / "sweep.lock"), first);
   const auto second = cdm_program({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "1"}, tmp.path() / "b.log");
   EXPECT_EQ(second.code, 1);
@@ -301,11 +285,11 @@ TEST(Sweep, ASecondCoordinatorOnOneDirectoryIsRefusedNamingTheFirst) {
 
 TEST(Sweep, AKilledWorkerIsResumedAndAKilledCoordinatorsWorkersStop) {
   cdm::test::TempDir tmp;
-  const auto grid = tmp.write("grid.yaml", kFaultGrid);
+  const auto grid = tmp.write("grid.yaml", kTwoSacRuns);
   const auto whole = tmp.path() / "whole";
   ASSERT_EQ(cdm_program({"sweep", "--grid", grid, "--out", whole.string(), "--jobs", "2"}, tmp.path() / "w.log").code, 0);
   const auto same_as_whole = [&](const fs::path& out) {
-    for (const auto& r : kFaultRuns) {
+    for (const auto& r : kSacRunNames) {
       EXPECT_EQ(summary_status(out / r), "finished") << r;
       EXPECT_EQ(cdm::test::metrics_without_timings(out / r / "metrics.csv"),
                 cdm::test::metrics_without_timings(whole / r / "metrics.csv"))
@@ -316,8 +300,8 @@ TEST(Sweep, AKilledWorkerIsResumedAndAKilledCoordinatorsWorkersStop) {
   // A worker killed as the OOM killer kills: the sweep resumes its run from its checkpoint.
   const auto a = tmp.path() / "a";
   const pid_t sweep_a = start({"sweep", "--grid", grid, "--out", a.string(), "--jobs", "2"}, tmp.path() / "a.log");
-  ASSERT_TRUE(wait_for([&] { return fs::exists(a / kFaultRuns[0] / "checkpoints" / "latest.pt"); }, 120));
-  const long worker = lock_holder(a / kFaultRuns[0] / "lock");
+  ASSERT_TRUE(wait_for([&] { return fs::exists(a / kSacRunNames[0] / "checkpoints" / "latest.pt"); }, 120));
+  const long worker = lock_holder(a / kSacRunNames[0] / "lock");
   ASSERT_GT(worker, 0);
   ::kill(static_cast<pid_t>(worker), SIGKILL);
   EXPECT_EQ(wait_exit(sweep_a), 0) << read_file(tmp.path() / "a.log");
@@ -330,12 +314,12 @@ TEST(Sweep, AKilledWorkerIsResumedAndAKilledCoordinatorsWorkersStop) {
   const auto b = tmp.path() / "b";
   const pid_t sweep_b = start({"sweep", "--grid", grid, "--out", b.string(), "--jobs", "2"}, tmp.path() / "b.log");
   ASSERT_TRUE(wait_for([&] {
-    return fs::exists(b / kFaultRuns[0] / "checkpoints" / "latest.pt") &&
-           fs::exists(b / kFaultRuns[1] / "checkpoints" / "latest.pt");
+    return fs::exists(b / kSacRunNames[0] / "checkpoints" / "latest.pt") &&
+           fs::exists(b / kSacRunNames[1] / "checkpoints" / "latest.pt");
   }, 120));
   ::kill(sweep_b, SIGKILL);
   EXPECT_EQ(wait_exit(sweep_b), 128 + SIGKILL);
-  for (const auto& r : kFaultRuns) {
+  for (const auto& r : kSacRunNames) {
     EXPECT_TRUE(wait_for([&] { return lock_holder(b / r / "lock") == 0; }, 60)) << r << " is still trained by an orphan";
     const auto status = summary_status(b / r);
     EXPECT_TRUE(status == "interrupted" || status == "finished") << r << ": " << status;
@@ -347,7 +331,7 @@ TEST(Sweep, AKilledWorkerIsResumedAndAKilledCoordinatorsWorkersStop) {
 
 TEST(Sweep, AReportMadeWhileTheSweepWritesNeverFails) {
   cdm::test::TempDir tmp;
-  const auto grid = tmp.write("grid.yaml", kFaultGrid);
+  const auto grid = tmp.write("grid.yaml", kTwoSacRuns);
   const auto out = tmp.path() / "sweep";
   const pid_t sweep = start({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "2"}, tmp.path() / "a.log");
   int made = 0, skipped_some = 0, attempts = 0;
@@ -375,7 +359,7 @@ TEST(Sweep, AReportMadeWhileTheSweepWritesNeverFails) {
 
 TEST(Sweep, AFullDiskFailsItsRunsWithoutDamageAndTheSameCommandFinishesOnceSpaceIsFreed) {
   cdm::test::TempDir tmp;
-  const auto grid = tmp.write("grid.yaml", kFaultGrid);
+  const auto grid = tmp.write("grid.yaml", kTwoSacRuns);
   const auto whole = tmp.path() / "whole";
   ASSERT_EQ(cdm_program({"sweep", "--grid", grid, "--out", whole.string(), "--jobs", "2"}, tmp.path() / "w.log").code, 0);
   // A filesystem of 256 KiB: not even one run fits, whatever the other does (its last checkpoint,
@@ -397,12 +381,12 @@ TEST(Sweep, AFullDiskFailsItsRunsWithoutDamageAndTheSameCommandFinishesOnceSpace
   const auto full = cdm_program({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "2"}, tmp.path() / "a.log");
   EXPECT_EQ(full.code, 1) << full.output;
   EXPECT_THAT(full.output, HasSubstr("runs failed"));
-  for (const auto& r : kFaultRuns) {  // each run's error names the file it could not write
+  for (const auto& r : kSacRunNames) {  // each run's error names the file it could not write
     EXPECT_THAT(full.output, ::testing::ContainsRegex("error: cannot write '[^']*" + r + "/[^']*': No space left on device"))
         << r;
   }
   // Every checkpoint left behind loads.
-  for (const auto& r : kFaultRuns) {
+  for (const auto& r : kSacRunNames) {
     if (!fs::exists(out / r / "checkpoints" / "latest.pt")) continue;
     const auto ev = cdm_program({"eval", "--run", (out / r).string(), "--episodes", "1"}, tmp.path() / "e.log");
     EXPECT_EQ(ev.code, 0) << r << ": " << ev.output;
@@ -412,7 +396,7 @@ TEST(Sweep, AFullDiskFailsItsRunsWithoutDamageAndTheSameCommandFinishesOnceSpace
       << out_text;
   const auto again = cdm_program({"sweep", "--grid", grid, "--out", out.string(), "--jobs", "2"}, tmp.path() / "b.log");
   ASSERT_EQ(again.code, 0) << again.output;
-  for (const auto& r : kFaultRuns) {
+  for (const auto& r : kSacRunNames) {
     EXPECT_EQ(summary_status(out / r), "finished") << r;
     EXPECT_EQ(cdm::test::metrics_without_timings(out / r / "metrics.csv"),
               cdm::test::metrics_without_timings(whole / r / "metrics.csv"))
