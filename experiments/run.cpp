@@ -304,6 +304,7 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
           summary.best_return = std::max(summary.best_return, ev.mean);
           ++evaluations;
           evaluated_last = true;
+          if (o.on_evaluation) o.on_evaluation(s.iteration, s.env_steps);
           status = fmt::format("eval {:.1f} ± {:.1f}", ev.mean, ev.std);
           log.info(fmt::format("iteration {}: {} of {} env steps, {}, train return {}", s.iteration, s.env_steps,
                                config.steps, status, num(s.train_return)));

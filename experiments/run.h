@@ -11,6 +11,7 @@
 //   DIR/lock             held (flock) by the process training the run: one writer per directory
 //   DIR/checkpoints/latest.pt
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ struct RunOptions {
   bool resume = false;   // continue from DIR/checkpoints/latest.pt with DIR/config.yaml
   bool progress = true;  // progress display on stderr
   std::string preset;    // the preset the config was resolved with, for summary.json ("" = the default)
+  // Called on the training thread after each evaluation's metrics row is written, with the
+  // iteration and env steps of that row (for a caller watching the run; it may call request_stop()).
+  std::function<void(int64_t iteration, int64_t env_steps)> on_evaluation;
 };
 
 // The exit status of a run stopped by SIGINT or SIGTERM (after its checkpoint).

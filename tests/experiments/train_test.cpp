@@ -1,14 +1,11 @@
 #include <unistd.h>
 
-#include <atomic>
-#include <chrono>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -438,27 +435,16 @@ TEST(TrainRun, LogAndSummaryFollowTheRun) {
 // Trains `cfg` into `o.out_dir`, asking the run to stop as `signal` would once its first evaluation
 // row is written (as Ctrl-C or a cluster's preemption); the InterruptedError's message, or "" when
 // the run ended first.
-std::string train_until_stopped(const agents::RunConfig& cfg, const experiments::RunOptions& o, int signal) {
-  const fs::path dir = o.out_dir;
-  std::atomic<bool> done{false};
-  std::thread stopper([&] {
-    while (!done) {
-      std::ifstream in(dir / "metrics.csv");
-      std::string header, row;
-      if (std::getline(in, header) && std::getline(in, row) && !row.empty()) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    experiments::request_stop(signal);
-  });
-  std::string message;
+std::string train_until_stopped(const agents::RunConfig& cfg, experiments::RunOptions o, int signal) {
+  // The stop is requested when the first metrics row is written, so that even a run that ends in a
+  // fraction of a second is stopped at the same point every time.
+  o.on_evaluation = [signal](int64_t, int64_t) { experiments::request_stop(signal); };
   try {
     experiments::train_run(cfg, o);
   } catch (const experiments::InterruptedError& e) {
-    message = e.what();
+    return e.what();
   }
-  done = true;
-  stopper.join();
-  return message;
+  return "";
 }
 
 TEST(TrainRun, AStopSignalWritesACheckpointAndTheRunResumes) {
