@@ -56,6 +56,11 @@ set_tests_properties(install.custom_env PROPERTIES LABELS "fast" TIMEOUT 900)
 add_test(NAME slurm.sweep
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/slurm_sweep_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm.sweep PROPERTIES LABELS "fast" TIMEOUT 900 SKIP_RETURN_CODE 77)
+# Tasks past a one-minute time limit and a task requeued by `scontrol requeue` resume their runs to
+# the uninterrupted run's metrics (minutes of runs: slow).
+add_test(NAME slurm.requeue
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/slurm_requeue_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm.requeue PROPERTIES LABELS "slow" TIMEOUT 1800 SKIP_RETURN_CODE 77)
 
 # The API reference (`make docs`): Doxygen over the public headers with every warning an error.
 find_program(CDM_DOXYGEN doxygen)

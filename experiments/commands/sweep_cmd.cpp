@@ -32,6 +32,7 @@ struct SweepArgs {
   bool dry_run = false;
   std::string slurm_args;
   double poll_s = 10.0;
+  int slurm_warning_s = 60;
 };
 
 // The path of the running program, which the runs use.
@@ -75,6 +76,7 @@ int run_sweep(const SweepArgs& a, std::ostream& out) {
   o.program = this_program();
   o.jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   o.poll_s = a.poll_s;
+  o.slurm_warning_s = a.slurm_warning_s;
   std::istringstream words(a.slurm_args);
   for (std::string w; words >> w;) o.slurm_args.push_back(w);
   fs::create_directories(dir);
@@ -118,6 +120,10 @@ void add_sweep_command(CLI::App& app, Action& action) {
   cmd->add_option("--out", args->out, "Sweep directory, one run directory per run (default sweeps/<grid>[-<scale>])");
   cmd->add_flag("--dry-run", args->dry_run, "List the runs, their state and their commands; train nothing");
   cmd->add_option("--slurm-args", args->slurm_args, "Extra sbatch arguments, e.g. \"--partition=gpu --time=4:00:00\"");
+  cmd->add_option("--slurm-warning", args->slurm_warning_s,
+                  "Seconds before a Slurm task's time limit at which its run is checkpointed and the task requeued "
+                  "to resume it (0: none)")
+      ->check(CLI::Range(0, 86400));
   cmd->add_option("--poll", args->poll_s, "Seconds between Slurm status queries")->check(CLI::Range(0.1, 3600.0));
   cmd->callback([args, &action] { action = [args](std::ostream& out) { return run_sweep(*args, out); }; });
 }

@@ -1,9 +1,12 @@
 // The Slurm backend of `cdm sweep`: one job array per submission, each task one `cdm train` run.
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <map>
+#include <optional>
+#include <regex>
 #include <ostream>
 #include <sstream>
 #include <thread>
@@ -14,6 +17,7 @@
 #include "cdm/core/error.h"
 #include "cdm/core/stop_signals.h"
 #include "experiments/process.h"
+#include "experiments/run.h"
 #include "experiments/sweep/sweep.h"
 
 namespace fs = std::filesystem;
@@ -22,17 +26,57 @@ namespace cdm::experiments::sweep {
 namespace {
 
 // The array script: task i runs the grid's i-th run with its output appended to the run's log.
+// The run is a child of the script, not exec'd, so that the script can act on Slurm's signals:
+//  - USR1, sent `slurm_warning_s` before the time limit (sbatch --signal=B:USR1@S, to this shell
+//    only): the script passes SIGTERM on (the run writes its checkpoint and exits with
+//    kExitInterrupted) and requeues its own task, which resumes the run from that checkpoint;
+//  - TERM, sent to every process of the task by scancel, by preemption and by `scontrol requeue`:
+//    the run got it too; the script waits for the run's checkpoint and leaves the task to Slurm
+//    (preemption and `scontrol requeue` put it back in the queue, scancel ends it).
 std::string array_script(const Grid& grid, const SweepOptions& o) {
   std::string s = "#!/bin/bash\n# cdm sweep: task i of the job array trains run i of " + grid.source + "\n";
+  s += fmt::format(
+      "run_task() {{\n"
+      "  \"$@\" &\n"
+      "  local pid=$! rc requeue=0\n"
+      "  trap 'requeue=1; kill -TERM \"$pid\" 2>/dev/null' USR1\n"
+      "  trap 'kill -TERM \"$pid\" 2>/dev/null' TERM INT\n"
+      "  wait \"$pid\"; rc=$?\n"
+      "  # wait returns early when a trap runs; wait again until the run has exited.\n"
+      "  while kill -0 \"$pid\" 2>/dev/null; do wait \"$pid\"; rc=$?; done\n"
+      "  # Stopped by the warning: at its checkpoint (exit {}), or before its handler was installed\n"
+      "  # (killed; it resumes from its last checkpoint).\n"
+      "  if [ \"$requeue\" = 1 ] && [ \"$rc\" != 0 ]; then\n"
+      "    echo \"cdm sweep: task $SLURM_JOB_ID stopped before its time limit; requeueing it to resume the run\"\n"
+      "    scontrol requeue \"$SLURM_JOB_ID\" && exit 0\n"
+      "  fi\n"
+      "  exit \"$rc\"\n"
+      "}}\n",
+      kExitInterrupted);
   s += "case \"$SLURM_ARRAY_TASK_ID\" in\n";
   for (size_t i = 0; i < grid.runs.size(); ++i) {
     const auto dir = fs::absolute(fs::path(o.out_dir) / grid.runs[i].name).string();
     std::string cmd = shell_quote(o.program);
     for (const auto& a : grid.runs[i].train_args(dir)) cmd += " " + shell_quote(a);
-    s += fmt::format("  {})\n    exec >>{} 2>&1\n    exec {}\n    ;;\n", i, shell_quote(run_log_path(dir)), cmd);
+    s += fmt::format("  {})\n    exec >>{} 2>&1\n    run_task {}\n    ;;\n", i, shell_quote(run_log_path(dir)), cmd);
   }
   s += "esac\necho \"cdm sweep: no run for array task $SLURM_ARRAY_TASK_ID\" >&2\nexit 2\n";
   return s;
+}
+
+// Seconds of a Slurm time string: minutes, minutes:seconds, hours:minutes:seconds, days-hours,
+// days-hours:minutes, days-hours:minutes:seconds; -1 for "infinite"/"unlimited"; nullopt for text
+// that is none of these.
+std::optional<int64_t> slurm_time_s(const std::string& t) {
+  if (t == "infinite" || t == "INFINITE" || t == "unlimited" || t == "UNLIMITED") return -1;
+  static const std::regex with_days(R"(^(\d+)-(\d+)(?::(\d+))?(?::(\d+))?$)");
+  static const std::regex without_days(R"(^(\d+)(?::(\d+))?(?::(\d+))?$)");
+  std::smatch m;
+  const auto num = [&m](size_t i) { return m[i].matched ? std::stoll(m[i].str()) : 0LL; };
+  if (std::regex_match(t, m, with_days)) return ((num(1) * 24 + num(2)) * 60 + num(3)) * 60 + num(4);
+  if (!std::regex_match(t, m, without_days)) return std::nullopt;
+  if (m[3].matched) return (num(1) * 60 + num(2)) * 60 + num(3);  // h:m:s
+  return num(1) * 60 + num(2);                                     // m or m:s
 }
 
 std::string index_list(const std::vector<size_t>& indices) {
@@ -43,7 +87,33 @@ std::string index_list(const std::vector<size_t>& indices) {
 
 }  // namespace
 
+std::optional<int64_t> slurm_time_limit_s(const std::vector<std::string>& args) {
+  std::optional<int64_t> limit;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const auto& a = args[i];
+    std::string value;
+    if (a.rfind("--time=", 0) == 0) {
+      value = a.substr(7);
+    } else if ((a == "--time" || a == "-t") && i + 1 < args.size()) {
+      value = args[++i];
+    } else if (a.rfind("-t", 0) == 0 && a.size() > 2 && a[2] != '-') {
+      value = a.substr(2);
+    } else {
+      continue;
+    }
+    limit = slurm_time_s(value);
+    if (!limit) throw InputError(fmt::format("--slurm-args: '{}' is not a Slurm time limit (minutes, minutes:seconds, "
+                                             "hours:minutes:seconds, days-hours[:minutes[:seconds]])", value));
+  }
+  return limit;
+}
+
 SweepResult run_slurm(const Grid& grid, const SweepOptions& o, std::ostream& err) {
+  if (const auto limit = slurm_time_limit_s(o.slurm_args); limit && *limit >= 0 && o.slurm_warning_s >= *limit) {
+    throw InputError(fmt::format("--slurm-warning {} s is not below the tasks' time limit ({} s): each task would be "
+                                 "stopped as it starts; give a smaller --slurm-warning or a longer --time",
+                                 o.slurm_warning_s, *limit));
+  }
   std::string out;
   if (run_shell("sbatch --version", out) != 0 || run_shell("squeue --version", out) != 0) {
     throw InputError("--backend slurm needs Slurm's sbatch and squeue on PATH (and a reachable slurmctld)");
@@ -75,8 +145,13 @@ SweepResult run_slurm(const Grid& grid, const SweepOptions& o, std::ostream& err
   std::map<size_t, int> attempts;
   const auto start = std::chrono::steady_clock::now();
   while (!unfinished.empty()) {
-    std::string cmd = fmt::format("sbatch --parsable --job-name=cdm-sweep --output={} --array={}",
-                                  shell_quote((slurm_dir / "%A_%a.out").string()), index_list(unfinished));
+    // --requeue: a preempted task goes back to the queue; --open-mode=append: a requeued task adds
+    // to its output file instead of truncating it. The options of --slurm-args come after these
+    // and win.
+    std::string cmd = fmt::format("sbatch --parsable --job-name=cdm-sweep --output={} --open-mode=append --requeue",
+                                  shell_quote((slurm_dir / "%A_%a.out").string()));
+    if (o.slurm_warning_s > 0) cmd += fmt::format(" --signal=B:USR1@{}", o.slurm_warning_s);
+    cmd += " --array=" + index_list(unfinished);
     for (const auto& a : o.slurm_args) cmd += " " + shell_quote(a);
     cmd += " " + shell_quote(script);
     if (run_shell(cmd, out) != 0) throw InputError(fmt::format("sbatch failed: {}", out));
@@ -87,6 +162,7 @@ SweepResult run_slurm(const Grid& grid, const SweepOptions& o, std::ostream& err
 
     // Wait until squeue no longer lists a task of the array.
     std::string last;
+    int empty_listings = 0;
     while (true) {
       if (StopSignals::caught() != 0) {
         err << fmt::format("sweep: stopped waiting; job array {} keeps running on the cluster (`scancel {}` stops "
@@ -118,7 +194,14 @@ SweepResult run_slurm(const Grid& grid, const SweepOptions& o, std::ostream& err
           ++active;
         }
       }
-      if (pending + active == 0) break;
+      // The array has ended when squeue lists none of its tasks twice, a few seconds apart: a task
+      // that requeues itself can be missing from one listing while Slurm moves it back to the queue.
+      if (pending + active == 0) {
+        if (++empty_listings >= 2) break;
+        std::this_thread::sleep_for(std::chrono::duration<double>(std::max(o.poll_s, 3.0)));
+        continue;
+      }
+      empty_listings = 0;
       Progress p;
       int done_now = 0;
       for (auto i : unfinished) {

@@ -4,7 +4,9 @@
 // grid asks for more steps is extended. Two backends: a local pool of worker processes, and a
 // Slurm job array (one task per run).
 
+#include <cstdint>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,10 @@ struct SweepOptions {
   int jobs = 1;          // local: processes at once
   std::vector<std::string> slurm_args;  // slurm: extra `sbatch` arguments, passed through
   double poll_s = 10.0;  // slurm: seconds between status queries
+  // slurm: seconds before a task's time limit at which its run is stopped at a checkpoint and the
+  // task requeued to resume it (0: no warning; the task is killed at its limit and resubmitted once
+  // when the sweep's array has ended)
+  int slurm_warning_s = 60;
   int log_lines = 10;    // lines of a failed run's log shown
 };
 
@@ -51,8 +57,13 @@ std::string run_log_path(const std::string& run_dir);
 // Runs the grid with a local pool of `jobs` processes. SIGINT/SIGTERM stop every run at its next
 // checkpoint and return with `interrupted`. Progress and failures go to `err`.
 SweepResult run_local(const Grid& grid, const SweepOptions& options, std::ostream& err);
-// Runs the grid as a Slurm job array and waits for it (sbatch, squeue, sacct on PATH); a failed
-// task is resubmitted once.
+// The time limit in seconds that `sbatch` arguments give (--time=T, --time T, -t T, -tT; the last
+// wins; -1: unlimited), nullopt when they give none. An unreadable time is an InputError.
+std::optional<int64_t> slurm_time_limit_s(const std::vector<std::string>& sbatch_args);
+// Runs the grid as a Slurm job array and waits for it (sbatch, squeue, sacct on PATH). A task
+// warned `slurm_warning_s` before its time limit stops its run at a checkpoint and requeues itself;
+// a task preempted or requeued by `scontrol requeue` checkpoints on Slurm's SIGTERM and resumes when
+// Slurm restarts it; a task that fails otherwise is resubmitted once when the array has ended.
 SweepResult run_slurm(const Grid& grid, const SweepOptions& options, std::ostream& err);
 
 }  // namespace cdm::experiments::sweep
