@@ -12,6 +12,10 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
+# Videos (experiments/video): MuJoCo's renderer on an EGL context, Cairo for the classic tasks.
+find_package(OpenGL REQUIRED COMPONENTS EGL)
+find_path(CDM_CAIRO_INCLUDE_DIR cairo.h PATH_SUFFIXES cairo REQUIRED)
+find_library(CDM_CAIRO_LIBRARY NAMES cairo REQUIRED)
 
 # jemalloc: glibc malloc unmaps every large tensor buffer (docs: PERFORMANCE.md).
 find_library(CDM_JEMALLOC_LIBRARY NAMES jemalloc)

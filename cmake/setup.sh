@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenblas0-pthread libjemalloc-dev gnuplot-nox zlib1g-dev libboost-dev
   doxygen
+  libcairo2-dev libegl-dev libegl-mesa0 libgl1-mesa-dri ffmpeg protobuf-compiler
 )
 case "${1:-}" in
   --sanitizers) packages+=(clang-14 libclang-rt-14-dev) ;;

@@ -20,6 +20,8 @@ cdm_library(cdm_app DIR ${CMAKE_CURRENT_SOURCE_DIR} EXCLUDE "/main\\.cpp$" "/exa
   EXTRA ${cdm_presets_cpp} ${cdm_build_info_cpp}
   DEPS cdm_lib cdm_baselines CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(cdm_app cdm_build_info)
+target_include_directories(cdm_app PRIVATE ${CDM_CAIRO_INCLUDE_DIR})
+target_link_libraries(cdm_app PUBLIC OpenGL::EGL ${CDM_CAIRO_LIBRARY})
 add_executable(cdm main.cpp)
 target_link_libraries(cdm PRIVATE cdm_app)
 cdm_warnings(cdm)

@@ -31,6 +31,7 @@ int cdm_main(int argc, const char* const* argv, std::ostream& out, std::ostream&
   add_rollout_command(app, action);
   add_train_command(app, action);
   add_eval_command(app, action);
+  add_render_command(app, action);
   add_certify_command(app, action);
   add_config_command(app, action);
   add_algos_command(app, action);

@@ -25,6 +25,7 @@
 #include "cdm/core/logging.h"
 #include "cdm/core/progress.h"
 #include "cdm/core/random.h"
+#include "cdm/agents/evaluation.h"
 #include "cdm/core/stop_signals.h"
 #include "cdm/core/version.h"
 #include "cdm/nn/gemm.h"
@@ -34,7 +35,9 @@
 #include "experiments/metrics_file.h"
 #include "experiments/presets.h"
 #include "experiments/runtime.h"
+#include "envs/registry.h"
 #include "experiments/tensorboard.h"
+#include "experiments/video/recorder.h"
 #include "experiments/version_info.h"
 
 namespace fs = std::filesystem;
@@ -251,6 +254,18 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
       tensorboard = std::make_unique<TensorBoardWriter>(dir / "tb");
       if (tensorboard->first()) tensorboard->text("config", indented(config::to_yaml(config)), 0);
     }
+    // eval.video_every: the first episode of every K-th evaluation, filmed as `cdm render` films it.
+    std::unique_ptr<video::Recorder> recorder;
+    int64_t filmed_steps = 0;
+    if (config.eval.video_every > 0) {
+      video::RecorderOptions ro;
+      ro.dir = (dir / "videos").string();
+      ro.episodes = 1;
+      ro.file_name = [&filmed_steps](int) { return fmt::format("rl-video-step-{}.mp4", filmed_steps); };
+      ro.on_error = [](const std::string& m) { spdlog::warn("no more videos of this run: {}", m); };
+      recorder = std::make_unique<video::Recorder>(std::move(ro));
+      recorder->prepare(*envs::make_env(config.env));  // a machine that cannot render fails before training
+    }
 
     spdlog::info("training {} on {} for {} env steps (seed {}, device {}, {} thread(s)) into {}", config.algo,
                  config.env.name, config.steps, config.seed, device.str(), config.threads, o.out_dir);
@@ -282,7 +297,13 @@ RunSummary train_run(agents::RunConfig config, const RunOptions& o) {
         bool saved = false;
         const bool last = agent.env_steps() >= config.steps;
         if (s.iteration % config.eval.every == 0 || last) {
-          const auto ev = agent.evaluate(config.eval.episodes, evaluation_seed(config.seed));
+          const bool film = recorder && s.iteration % (int64_t{config.eval.every} * config.eval.video_every) == 0;
+          filmed_steps = s.env_steps;
+          agents::EvalResult ev;
+          {
+            const agents::ScopedEvaluationObserver watch(film ? recorder.get() : nullptr);
+            ev = agent.evaluate(config.eval.episodes, evaluation_seed(config.seed));
+          }
           agent.after_evaluation(ev);
           const double wall = wall_offset + progress.elapsed();
           std::string row = fmt::format("{},{},{:.3f},{},{},{}", s.iteration, s.env_steps, wall, num(ev.mean),

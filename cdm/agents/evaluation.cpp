@@ -8,6 +8,17 @@
 #include "envs/registry.h"
 
 namespace cdm::agents {
+namespace {
+
+thread_local EvaluationObserver* t_observer = nullptr;
+
+}  // namespace
+
+ScopedEvaluationObserver::ScopedEvaluationObserver(EvaluationObserver* observer) : previous_(t_observer) {
+  t_observer = observer;
+}
+
+ScopedEvaluationObserver::~ScopedEvaluationObserver() { t_observer = previous_; }
 
 EvalResult evaluate_policy(const envs::EnvOptions& options, const Policy& policy, int episodes, uint64_t seed,
                            const std::function<void()>& episode_start) {
@@ -17,16 +28,22 @@ EvalResult evaluate_policy(const envs::EnvOptions& options, const Policy& policy
   const auto& spec = env->spec();
   std::vector<double> obs(static_cast<size_t>(spec.obs_dim)), act(static_cast<size_t>(spec.act_dim));
   EvalResult r;
+  EvaluationObserver* const observer = t_observer;
   for (int e = 0; e < episodes; ++e) {
     env->reset_into(obs.data());
     if (episode_start) episode_start();
+    if (observer) observer->episode_start(e, *env);
     double total = 0.0, cost = 0.0;
-    for (;;) {
+    for (int t = 1;; ++t) {
       policy(obs.data(), act.data());
       const auto info = env->step_into(act.data(), obs.data());
       total += info.reward;
       cost += info.cost;
-      if (info.terminated || info.truncated) break;
+      if (observer) observer->step(e, t, *env, info, total);
+      if (info.terminated || info.truncated) {
+        if (observer) observer->episode_end(e, t, total);
+        break;
+      }
     }
     r.returns.push_back(total);
     r.costs.push_back(cost);

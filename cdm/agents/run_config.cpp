@@ -10,6 +10,10 @@ void EvalConfig::visit(config::Visitor& v) {
   v.field("episodes", episodes, "episodes of the deterministic policy per evaluation", config::closed(1, 100000));
   v.field("checkpoint_every", checkpoint_every, "evaluations between checkpoints (and one at the end)",
           config::closed(1, 1000000));
+  v.field("video_every", video_every,
+          "every this many evaluations, the first episode is filmed into DIR/videos/rl-video-step-<env steps>.mp4 "
+          "(0: none; as `cdm render` films)",
+          config::closed(0, 1000000));
 }
 
 void LogConfig::visit(config::Visitor& v) {

@@ -36,6 +36,7 @@ struct EvalConfig : config::Section {
   int every = 1;
   int episodes = 10;
   int checkpoint_every = 1;
+  int video_every = 0;
   void visit(config::Visitor& v) override;
 };
 

@@ -18,6 +18,7 @@ void add_envs_command(CLI::App& app, Action& action);
 void add_rollout_command(CLI::App& app, Action& action);
 void add_train_command(CLI::App& app, Action& action);
 void add_eval_command(CLI::App& app, Action& action);
+void add_render_command(CLI::App& app, Action& action);
 void add_certify_command(CLI::App& app, Action& action);
 void add_config_command(CLI::App& app, Action& action);
 void add_algos_command(CLI::App& app, Action& action);

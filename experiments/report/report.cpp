@@ -1,6 +1,7 @@
 #include "experiments/report/report.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -24,11 +25,38 @@ namespace {
 
 using KeyValues = std::vector<std::pair<std::string, std::string>>;
 
-// Every setting of a run but those that do not change what is learnt: seed, device, threads, log.*.
+// The MP4 files under a run's videos/ directory, absolute, ordered by name with the numbers in
+// them compared as numbers (rl-video-step-400 before rl-video-step-1200).
+std::vector<fs::path> run_videos(const std::string& run_dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  const auto dir = fs::absolute(fs::path(run_dir) / "videos");
+  if (!fs::is_directory(dir, ec)) return out;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const auto name = e.path().filename().string();
+    const bool partial = name.find(".partial.") != std::string::npos;
+    if (e.is_regular_file(ec) && e.path().extension() == ".mp4" && !partial) out.push_back(e.path());
+  }
+  const auto key = [](const fs::path& p) {
+    const std::string n = p.stem().string();
+    size_t i = n.size();
+    while (i > 0 && std::isdigit(static_cast<unsigned char>(n[i - 1]))) --i;
+    const long long number = i < n.size() ? std::stoll(n.substr(i)) : -1;
+    return std::make_pair(n.substr(0, i), number);
+  };
+  std::sort(out.begin(), out.end(), [&](const fs::path& a, const fs::path& b) { return key(a) < key(b); });
+  return out;
+}
+
+// Every setting of a run but those that do not change what is learnt: seed, device, threads, log.*,
+// eval.video_every.
 KeyValues setting_values(agents::RunConfig c) {
   KeyValues out;
   for (auto& kv : config::values(c)) {
-    if (kv.first == "seed" || kv.first == "device" || kv.first == "threads" || kv.first.rfind("log.", 0) == 0) continue;
+    if (kv.first == "seed" || kv.first == "device" || kv.first == "threads" || kv.first.rfind("log.", 0) == 0 ||
+        kv.first == "eval.video_every") {
+      continue;
+    }
     out.push_back(std::move(kv));
   }
   return out;
@@ -525,6 +553,17 @@ Report write_report(const ReportOptions& o) {
       draw_lines(f, run_panels(r), 2);
       rep.figures.push_back(f.path);
       md += "![the run's curves](run.png)\n\n";
+    }
+    const auto videos = run_videos(r.dir);
+    if (!videos.empty()) {
+      md += "Videos of the run (`cdm render`, `eval.video_every`):\n\n";
+      for (const auto& v : videos) {
+        std::error_code ec;
+        auto link = fs::relative(v, fs::absolute(o.out_dir), ec);
+        if (ec || link.empty()) link = fs::absolute(v);
+        md += fmt::format("- [{}]({})\n", v.filename().string(), link.generic_string());
+      }
+      md += "\n";
     }
   }
 

@@ -134,7 +134,8 @@ TEST(Docs, ConfigMdIsCdmConfigMarkdown) {
   EXPECT_EQ(intro.find("| "), std::string::npos) << "docs/config.md has a table that the program does not print";
 }
 
-// The commands of the README's tour, at tiny budgets: `--steps N` becomes 400, `--episodes N` 2,
+// The commands of the README's tour (but `tensorboard`), at tiny budgets: `--steps N` becomes 400,
+// `--episodes N` 2,
 // a certificate samples little, a sweep of a grid file runs its `smoke` scale, and paths of the
 // repository are read from the source tree while runs are written to a temporary directory.
 TEST(Readme, TheTourCommandsRun) {
@@ -155,6 +156,7 @@ TEST(Readme, TheTourCommandsRun) {
     std::vector<std::string> args;
     for (std::string w; words >> w;) args.push_back(w);
     if (args.empty()) continue;
+    if (args[0] == "tensorboard") continue;  // shown, not run: TensorBoard is not a Debian package
     ASSERT_EQ(args[0], "build/bin/cdm") << "a tour line that is not a cdm command: " << line;
     std::string command = cdm.string();
     const bool is_sweep = args.size() > 1 && args[1] == "sweep";
@@ -178,5 +180,6 @@ TEST(Readme, TheTourCommandsRun) {
   EXPECT_GE(commands, 8);
   EXPECT_TRUE(fs::exists(tmp.path() / "runs" / "pendulum-cdm-s0" / "report" / "report.md"));
   EXPECT_TRUE(fs::exists(tmp.path() / "runs" / "pendulum-cdm-s0" / "certificate.json"));
+  EXPECT_TRUE(fs::exists(tmp.path() / "runs" / "pendulum-cdm-s0" / "videos" / "rl-video-episode-1.mp4"));
   EXPECT_TRUE(fs::exists(tmp.path() / "sweeps" / "quick" / "report" / "report.md"));
 }

@@ -2,6 +2,10 @@
 // metrics.csv columns, and a run's files (the config as text, every evaluation, off by config).
 
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <map>
+#include <regex>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -163,3 +167,152 @@ TEST(TensorBoard, ADamagedEarlierFileDoesNotStopANewWriter) {
   EXPECT_EQ(decode_event(records[1]).scalars.at(0).second, 2.0f);
 }
 
+
+namespace {
+
+// CRC-32C bit by bit (the reflected Castagnoli polynomial 0x82F63B78), a second implementation
+// beside the table-driven one of experiments/tensorboard.cpp.
+uint32_t crc32c_bitwise(const std::string& s) {
+  uint32_t crc = 0xFFFFFFFFu;
+  for (unsigned char c : s) {
+    crc ^= c;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0x82F63B78u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+uint32_t masked(uint32_t c) { return ((c >> 15) | (c << 17)) + 0xA282EAD8u; }
+
+template <typename T>
+T little_endian(const std::string& s, size_t at) {
+  T v = 0;
+  for (size_t i = 0; i < sizeof(T); ++i) v |= static_cast<T>(static_cast<unsigned char>(s[at + i])) << (8 * i);
+  return v;
+}
+
+// The records of an event file, their framing checked with crc32c_bitwise.
+std::vector<std::string> framed_records(const fs::path& file) {
+  const std::string bytes = read_file(file);
+  std::vector<std::string> records;
+  size_t at = 0;
+  while (at < bytes.size()) {
+    EXPECT_LE(at + 12, bytes.size());
+    const auto length = little_endian<uint64_t>(bytes, at);
+    EXPECT_EQ(little_endian<uint32_t>(bytes, at + 8), masked(crc32c_bitwise(bytes.substr(at, 8)))) << file;
+    std::string data = bytes.substr(at + 12, length);
+    EXPECT_EQ(little_endian<uint32_t>(bytes, at + 12 + length), masked(crc32c_bitwise(data))) << file;
+    records.push_back(std::move(data));
+    at += 12 + length + 4;
+  }
+  return records;
+}
+
+// TensorFlow's event.proto and summary.proto (tensorflow/core/util/event.proto,
+// tensorflow/core/framework/summary.proto, tensor.proto, tensor_shape.proto), the fields a
+// TensorBoard scalar and text summary use, with their published numbers.
+constexpr const char* kEventProto = R"(syntax = "proto3";
+package tensorflow;
+message TensorShapeProto { message Dim { int64 size = 1; string name = 2; } repeated Dim dim = 2; bool unknown_rank = 3; }
+message TensorProto { int32 dtype = 1; TensorShapeProto tensor_shape = 2; int32 version_number = 3;
+                      bytes tensor_content = 4; repeated bytes string_val = 8; }
+message SummaryMetadata { message PluginData { string plugin_name = 1; bytes content = 2; }
+                          PluginData plugin_data = 1; string display_name = 2; string summary_description = 3; }
+message Summary { message Value { string node_name = 7; string tag = 1; SummaryMetadata metadata = 9;
+                                  oneof value { float simple_value = 2; bytes obsolete_old_style_histogram = 3;
+                                                TensorProto tensor = 8; } }
+                  repeated Value value = 1; }
+message Event { double wall_time = 1; int64 step = 2;
+                oneof what { string file_version = 3; bytes graph_def = 4; Summary summary = 5; } }
+)";
+
+}  // namespace
+
+// An independent reading of a stopped and resumed run's event files: the framing's CRC-32C by a
+// second implementation, the payloads by protoc --decode against the published field numbers. Every
+// metrics.csv value is there once, at its env step, under its tag.
+TEST(TensorBoard, ProtocReadsAStoppedAndResumedRunsFilesAsItsMetrics) {
+  EXPECT_EQ(crc32c_bitwise("123456789"), 0xE3069283u);
+  cdm::test::TempDir tmp;
+  auto cfg = test::tiny_config();
+  cfg.steps = 500;
+  RunOptions o;
+  o.out_dir = (tmp.path() / "run").string();
+  o.progress = false;
+  o.on_evaluation = [](int64_t iteration, int64_t) {
+    if (iteration == 2) request_stop(SIGTERM);
+  };
+  EXPECT_THROW(train_run(cfg, o), InterruptedError);
+  o.on_evaluation = nullptr;
+  o.resume = true;
+  auto request = make_run_config("cdm");
+  request.steps = 0;
+  train_run(request, o);
+
+  const auto proto = tmp.path() / "event.proto";
+  std::ofstream(proto) << kEventProto;
+  std::map<int64_t, std::map<std::string, double>> logged;  // step → tag → value
+  int files = 0, texts = 0;
+  for (const auto& f : fs::directory_iterator(tmp.path() / "run" / "tb")) {
+    ++files;
+    int i = 0;
+    for (const auto& record : framed_records(f.path())) {
+      const auto payload = tmp.path() / ("record" + std::to_string(files) + "_" + std::to_string(i++));
+      std::ofstream(payload, std::ios::binary) << record;
+      const auto decoded = tmp.path() / "decoded.txt";
+      const std::string cmd = "protoc --proto_path='" + tmp.path().string() + "' --decode=tensorflow.Event event.proto < '" +
+                              payload.string() + "' > '" + decoded.string() + "' 2>&1";
+      ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(decoded);
+      const std::string text = read_file(decoded);
+      if (text.find("file_version: \"brain.Event:2\"") != std::string::npos) continue;
+      std::smatch m;
+      // proto3's text format leaves out a field at its default: no `step` line is step 0.
+      const int64_t step = std::regex_search(text, m, std::regex(R"((^|\n)step: (\d+)\n)")) ? std::stoll(m[2]) : 0;
+      if (text.find("plugin_name: \"text\"") != std::string::npos) {
+        EXPECT_EQ(step, 0);
+        EXPECT_THAT(text, HasSubstr("tag: \"config\""));
+        ++texts;
+        continue;
+      }
+      EXPECT_EQ(logged.count(step), 0u) << "step " << step << " written twice";
+      const std::regex value(R"(tag: \"([^\"]+)\"\s+simple_value: (\S+))");
+      for (std::sregex_iterator it(text.begin(), text.end(), value), end; it != end; ++it) {
+        const std::string v = (*it)[2];
+        logged[step][(*it)[1]] = v == "nan" ? std::nan("") : std::stod(v);
+      }
+    }
+  }
+  EXPECT_EQ(files, 2);
+  EXPECT_EQ(texts, 1);
+  std::ifstream csv(tmp.path() / "run" / "metrics.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> columns;
+  {
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) columns.push_back(x);
+  }
+  size_t rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    if (line.back() == ',') f.emplace_back();
+    const int64_t step = std::stoll(f[1]);
+    ASSERT_EQ(logged.count(step), 1u) << "no event at step " << step;
+    const auto& at = logged[step];
+    for (size_t c = 0; c < columns.size(); ++c) {
+      const std::string tag = tensorboard_tag(columns[c]);
+      ASSERT_EQ(at.count(tag), 1u) << tag << " missing at step " << step;
+      if (columns[c] == "wall_s") continue;  // the resumed run's wall clock
+      const double want = f[c].empty() ? std::nan("") : std::stod(f[c]);
+      if (std::isnan(want)) {
+        EXPECT_TRUE(std::isnan(at.at(tag))) << tag;
+      } else {
+        EXPECT_NEAR(at.at(tag), want, 1e-5 * std::max(1.0, std::abs(want))) << tag << " at step " << step;
+      }
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, logged.size());
+  EXPECT_EQ(rows, 5u);
+}
