@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <regex>
 
+#include <sys/wait.h>
+
 #include "experiments/run.h"
 #include "tests/experiments/video/probe.h"
 #include "tests/support/metrics_rows.h"
@@ -93,5 +95,20 @@ TEST(Render, ARunWithoutACheckpointOrAnOddSizeIsAClearError) {
   const auto odd = test::run_cli({"render", "--run", dir.string(), "--width", "99"});
   EXPECT_EQ(odd.code, 1);
   EXPECT_THAT(odd.err, HasSubstr("a video width of 99 pixels: give an even number"));
+  EXPECT_FALSE(fs::exists(dir / "videos"));
+}
+
+TEST(Render, AMachineWithoutOffscreenOpenGLGetsAClearErrorAndNoVideo) {
+  test::TempDir tmp;
+  const auto dir = tiny_run(tmp.path(), "half_cheetah");
+  // libglvnd finds no EGL driver when its vendor list names none: the state of a machine without one.
+  const auto cdm = fs::path(CDM_BINARY_DIR) / "bin" / "cdm";
+  const auto log = tmp.path() / "render.log";
+  const int rc = std::system(("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json '" + cdm.string() + "' render --run '" +
+                              dir.string() + "' > '" + log.string() + "' 2>&1")
+                                 .c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_EQ(WEXITSTATUS(rc), 1);
+  EXPECT_THAT(test::read_file(log), HasSubstr("error: no offscreen OpenGL context for MuJoCo's renderer"));
   EXPECT_FALSE(fs::exists(dir / "videos"));
 }
