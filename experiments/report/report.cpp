@@ -691,14 +691,74 @@ Report write_report(const ReportOptions& o) {
                             h.reached && std::isfinite(h.held) ? fmt_num(h.drop, 1) : "—");
         }
       }
-      md += "\n| method | runs that reached it | mean held fraction | mean deepest drop |\n|---|---|---|---|\n";
+      // The held fraction against the reference's, paired by seed over the seeds where both runs
+      // reached the maximum before their last evaluation; Holm over this table's comparisons.
+      const Group* held_ref = nullptr;
+      for (const auto& g : rep.groups) {
+        if (g.env == es.env && g.label == o.reference) held_ref = &g;
+      }
+      const auto held_by_seed = [&](const Group& g) {
+        std::map<uint64_t, double> out;
+        for (const auto* r : g.runs) {
+          const auto h = holding(*r, *maximum);
+          if (h.reached && std::isfinite(h.held)) out[r->config.seed] = h.held;
+        }
+        return out;
+      };
+      struct HeldComparison {
+        Summary difference{0, kNaN, kNaN, kNaN, kNaN};
+        double p = kNaN, detectable = kNaN;
+      };
+      std::vector<HeldComparison> held_cmp;
+      std::vector<double> held_p;
       for (const auto& g : rep.groups) {
         if (g.env != es.env) continue;
-        md += fmt::format("| {} | {}/{} | {} | {} |\n", g.label, g.reached_max, g.runs.size(),
-                          std::isfinite(g.held_fraction) ? fmt::format("{:.2f}", g.held_fraction) : "—",
-                          fmt_num(g.deepest_drop, 1));
+        HeldComparison c;
+        if (held_ref && &g != held_ref) {
+          const auto mine = held_by_seed(g), theirs = held_by_seed(*held_ref);
+          std::vector<double> a, b, diff;
+          for (const auto& [seed, v] : mine) {
+            const auto it = theirs.find(seed);
+            if (it == theirs.end()) continue;
+            a.push_back(v);
+            b.push_back(it->second);
+            diff.push_back(v - it->second);
+          }
+          if (!diff.empty()) {
+            c.difference = summarize(diff);
+            c.p = paired_t_p_value(a, b);
+            c.detectable = detectable_difference(c.difference.std, diff.size());
+          }
+        }
+        held_cmp.push_back(c);
+        held_p.push_back(c.p);
       }
-      md += "\n";
+      const auto held_holm = holm_adjust(held_p);
+      md += fmt::format(
+          "\n| method | runs that reached it | mean held fraction | Δ held vs {} (paired) [95 % CI] | paired p (Holm) | "
+          "detectable Δ | mean deepest drop |\n|---|---|---|---|---|---|---|\n",
+          o.reference);
+      size_t k = 0;
+      for (const auto& g : rep.groups) {
+        if (g.env != es.env) continue;
+        const auto& c = held_cmp[k];
+        const std::string diff =
+            c.difference.n == 0   ? "—"
+            : c.difference.n == 1 ? fmt::format("{:+.2f} (1 seed)", c.difference.mean)
+                                  : fmt::format("{:+.2f} [{:+.2f}, {:+.2f}] ({} seeds)", c.difference.mean,
+                                                c.difference.ci_low, c.difference.ci_high, c.difference.n);
+        md += fmt::format("| {} | {}/{} | {} | {} | {} | {} | {} |\n", g.label, g.reached_max, g.runs.size(),
+                          std::isfinite(g.held_fraction) ? fmt::format("{:.2f}", g.held_fraction) : "—", diff,
+                          std::isfinite(c.p) ? fmt::format("{} ({})", fmt_p(c.p), fmt_p(held_holm[k])) : "—",
+                          std::isfinite(c.detectable) ? fmt::format("{:.2f}", c.detectable) : "—",
+                          fmt_num(g.deepest_drop, 1));
+        ++k;
+      }
+      md += fmt::format(
+          "\nΔ held: the method's held fraction minus {}'s on the seeds where both reached the maximum before their "
+          "last evaluation; paired t-test, Holm–Bonferroni over this table's comparisons; detectable Δ: the difference "
+          "the paired test would find with 80 % power at α = 0.05.\n\n",
+          o.reference);
     }
     bar_titles.push_back(es.env + ": final return (mean, 95 % CI)");
     bars.push_back(env_bars);

@@ -140,6 +140,31 @@ TEST(Report, HoldingCartPolesMaximumIsMeasuredAfterItIsFirstReached) {
                                       "CPU Test CPU (vector path avx2) |"));
 }
 
+TEST(Report, TheHeldFractionIsComparedWithTheReferencesSeedBySeed) {
+  cdm::test::TempDir tmp;
+  // Held fractions after the first 200 (of the three evaluations after it): cdm 3/3, 2/3, 3/3 and
+  // sac 1/3, 2/3, 1/3 on seeds 0–2; sac's seed 3 has no cdm run to pair with.
+  const std::vector<std::vector<double>> cdm_runs{
+      {200, 200, 200, 200}, {200, 200, 150, 200}, {200, 199, 198, 200}};
+  const std::vector<std::vector<double>> sac_runs{
+      {200, 100, 200, 100}, {200, 200, 150, 200}, {200, 150, 150, 200}, {200, 200, 200, 200}};
+  for (uint64_t s = 0; s < 3; ++s) write_run(tmp.path() / fmt::format("cdm-s{}", s), "cdm", "cartpole_continuous", s, cdm_runs[s]);
+  for (uint64_t s = 0; s < 4; ++s) write_run(tmp.path() / fmt::format("sac-s{}", s), "sac", "cartpole_continuous", s, sac_runs[s]);
+  auto o = options(tmp.path());
+  o.out_dir = (tmp.path() / "report").string();
+  const auto rep = write_report(o);
+  const std::vector<double> cdm_held{1.0, 2.0 / 3, 1.0}, sac_held{1.0 / 3, 2.0 / 3, 1.0 / 3};
+  std::vector<double> d;
+  for (size_t i = 0; i < 3; ++i) d.push_back(sac_held[i] - cdm_held[i]);
+  const auto sd = summarize(d);
+  const double p = paired_t_p_value(sac_held, cdm_held);
+  EXPECT_THAT(rep.markdown, HasSubstr("| method | runs that reached it | mean held fraction | Δ held vs cdm (paired)"));
+  EXPECT_THAT(rep.markdown,
+              HasSubstr(fmt::format("| sac | 4/4 | 0.58 | {:+.2f} [{:+.2f}, {:+.2f}] (3 seeds) | {:.3f} ({:.3f}) | {:.2f} |",
+                                    sd.mean, sd.ci_low, sd.ci_high, p, p, detectable_difference(sd.std, 3))));
+  EXPECT_THAT(rep.markdown, HasSubstr("| cdm | 3/3 | 0.89 | — | — | — |"));
+}
+
 TEST(Report, RunsWithoutAFirstEvaluationAreLeftOutAndCounted) {
   cdm::test::TempDir tmp;
   const auto runs = tmp.path() / "sweep";
