@@ -78,24 +78,27 @@ class EglContext {
     if (context_ == EGL_NO_CONTEXT) fail(egl_error("eglCreateContext"));
     make_current();
   }
+  // The display stays initialised: EGL hands every caller of a platform the same display, and
+  // eglTerminate would end it under every other context of the process.
   ~EglContext() {
     if (context_ != EGL_NO_CONTEXT) {
       eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
       eglDestroyContext(display_, context_);
     }
-    if (display_ != EGL_NO_DISPLAY) eglTerminate(display_);
   }
   EglContext(const EglContext&) = delete;
   EglContext& operator=(const EglContext&) = delete;
 
   void make_current() {
-    if (!eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_)) fail(egl_error("eglMakeCurrent"));
+    if (!try_make_current()) fail(egl_error("eglMakeCurrent"));
+  }
+  bool try_make_current() noexcept {
+    return eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_) == EGL_TRUE;
   }
 
  private:
   [[noreturn]] void fail(const std::string& what) {
     if (context_ != EGL_NO_CONTEXT) eglDestroyContext(display_, context_);
-    if (display_ != EGL_NO_DISPLAY) eglTerminate(display_);
     throw RenderError(fmt::format("no offscreen OpenGL context for MuJoCo's renderer: {}; rendering needs EGL "
                                   "with desktop OpenGL, on Debian the packages libegl1, libegl-mesa0 and "
                                   "libgl1-mesa-dri (cmake/setup.sh installs them)",
@@ -177,8 +180,7 @@ class MujocoScene : public Scene {
   }
 
   ~MujocoScene() override {
-    gl_.make_current();
-    mjr_freeContext(&context_);
+    if (gl_.try_make_current()) mjr_freeContext(&context_);  // its GL objects live in this context
     mjv_freeScene(&scene_);
   }
 

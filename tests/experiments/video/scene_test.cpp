@@ -122,3 +122,20 @@ TEST(Caption, TheTextIsDrawnInTheTopLeftCornerOnly) {
   EXPECT_GT(corner, 500u);
   EXPECT_EQ(elsewhere, 0u);
 }
+
+TEST(MujocoScene, ASceneKeepsDrawingAfterAnotherIsGone) {
+  // Every scene's context lives on the one EGL display of the process: ending one scene must not
+  // end the display under the others.
+  auto env = envs::make_env("half_cheetah");
+  env->reset(2);
+  auto kept = make_scene(*env, 64, 64);
+  Frame before(64, 64), after(64, 64);
+  kept->draw(*env, before);
+  {
+    auto other = make_scene(*env, 32, 32);
+    Frame f(32, 32);
+    other->draw(*env, f);
+  }
+  kept->draw(*env, after);
+  EXPECT_EQ(after.rgb, before.rgb);
+}
