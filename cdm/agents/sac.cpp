@@ -166,10 +166,14 @@ SacStats SacLearner::update(const data::Batch& b, const ExtraPolicyLoss& extra_p
       // The extra loss's gradient by autograd, added to the direct one.
       const auto extra = extra_policy_loss(policy_, b.obs);
       check_extra(extra);
-      const auto grads = torch::autograd::grad({extra.reshape({})}, policy_params_, /*grad_outputs=*/{},
-                                               /*retain_graph=*/false, /*create_graph=*/false, /*allow_unused=*/true);
-      for (size_t i = 0; i < policy_params_.size(); ++i) {
-        if (grads[i].defined()) policy_params_[i].mutable_grad().add_(grads[i]);
+      // An extra loss that does not depend on the policy (CDM's open-loop contraction term) adds no
+      // gradient.
+      if (extra.requires_grad()) {
+        const auto grads = torch::autograd::grad({extra.reshape({})}, policy_params_, /*grad_outputs=*/{},
+                                                 /*retain_graph=*/false, /*create_graph=*/false, /*allow_unused=*/true);
+        for (size_t i = 0; i < policy_params_.size(); ++i) {
+          if (grads[i].defined()) policy_params_[i].mutable_grad().add_(grads[i]);
+        }
       }
       stats.extra_loss = extra.detach().reshape({});
     }

@@ -75,6 +75,27 @@ TEST(CdmAgent, IterationsAdvanceCountersAndReportLosses) {
   EXPECT_NEAR(ev.mean, 0.5 * (ev.returns[0] + ev.returns[1]), 1e-9);
 }
 
+TEST(CdmAgent, ThePaperLiteralOpenLoopTermTrainsAndLeavesThePolicyToSac) {
+  // The literal reading (open-loop finite-difference displacements, Eq. 16's difference form): the
+  // stability term does not depend on the policy, so it adds no gradient to the policy update
+  // (the direct-gradient SAC update once failed here asking autograd for one).
+  for (const bool direct : {true, false}) {
+    SCOPED_TRACE(direct);
+    auto cfg = test::tiny_config();
+    auto& set = cfg.settings<agents::CdmSettings>();
+    set.displacement.loop = "open";
+    set.displacement.method = "finite_difference";
+    set.contraction.form = "difference";
+    set.sac.direct_gradients = direct;
+    Cdm c(cfg);
+    agents::IterationStats s;
+    for (int i = 0; i < 5; ++i) s = c.agent.iterate();
+    EXPECT_EQ(c.agent.env_steps(), 500);
+    EXPECT_TRUE(std::isfinite(s.value("stability_loss")));
+    EXPECT_TRUE(std::isfinite(s.value("policy_loss")));
+  }
+}
+
 TEST(CdmAgent, BetaStabAdaptsOnlyOnceTheStabilityTermIsActive) {
   Cdm c(test::tiny_config());
   auto& agent = c.agent;
