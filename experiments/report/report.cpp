@@ -237,6 +237,32 @@ std::string fmt_signed_steps(double s) {
   return (s < 0 ? "−" : "+") + fmt_steps(std::fabs(s));
 }
 
+// The name a figure gives a group: its label when short; for a label of many settings (a grid
+// variant that sets several keys), the name its runs' directories share (`cdm sweep` names a run
+// <env>-<variant>-s<seed>), else the label cut to 40 characters. A legend entry wider than the
+// canvas makes gnuplot leave out the whole key.
+std::string figure_name(const Group& g) {
+  constexpr size_t kWidth = 40;
+  if (g.label.size() <= kWidth) return g.label;
+  std::string shared;
+  for (const auto* r : g.runs) {
+    auto path = fs::path(r->dir).lexically_normal();
+    if (path.filename().empty()) path = path.parent_path();
+    std::string n = path.filename().string();
+    const std::string prefix = g.env + "-", suffix = fmt::format("-s{}", r->config.seed);
+    const bool named = n.size() > prefix.size() + suffix.size() && n.rfind(prefix, 0) == 0 &&
+                       n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0;
+    n = named ? n.substr(prefix.size(), n.size() - prefix.size() - suffix.size()) : "";
+    if (n.empty() || (!shared.empty() && n != shared)) {
+      shared.clear();
+      break;
+    }
+    shared = n;
+  }
+  if (!shared.empty() && shared.size() <= kWidth) return shared;
+  return g.label.substr(0, kWidth - 3) + "...";
+}
+
 // Mean of `column` over the group's runs, row by row, with the 95 % t-interval where two or more
 // runs have the row; x is the rows' mean env steps.
 Series mean_curve(const Group& g, const std::string& column, const std::string& title) {
@@ -583,8 +609,12 @@ Report write_report(const ReportOptions& o) {
   const auto colour_of = [&](const std::string& label) {
     return static_cast<int>(std::find(palette.begin(), palette.end(), label) - palette.begin());
   };
-  // The reference and its variants (`cdm ...`): drawn in every panel, on top.
-  const auto featured = [&](const std::string& label) {
+  // The reference and its variants (`cdm ...`): drawn in every panel, on top. Figures name a group
+  // by figure_name(); this map leads back to its label.
+  std::map<std::string, std::string> label_of_figure_name;
+  const auto featured = [&](const std::string& name) {
+    const auto it = label_of_figure_name.find(name);
+    const std::string& label = it == label_of_figure_name.end() ? name : it->second;
     return label == o.reference || label.rfind(o.reference + " ", 0) == 0;
   };
   for (const auto& es : rep.envs) {
@@ -656,16 +686,18 @@ Report write_report(const ReportOptions& o) {
           n(g.steps_difference.mean), spread_of(g.steps_difference, g.steps_difference.ci_low),
           spread_of(g.steps_difference, g.steps_difference.ci_high), g.steps_difference.n, g.reached_max,
           n(g.held_fraction), n(g.deepest_drop), n(g.wall_s));
-      env_bars.push_back({g.label, g.final_return.mean, g.final_return.ci_low, g.final_return.ci_high});
-      auto curve = mean_curve(g, "eval_return", g.label);
+      const std::string name = figure_name(g);
+      label_of_figure_name[name] = g.label;
+      env_bars.push_back({name, g.final_return.mean, g.final_return.ci_low, g.final_return.ci_high});
+      auto curve = mean_curve(g, "eval_return", name);
       curve.colour = colour_of(g.label);
       curves.push_back(curve);
       if (has_column(g, "beta_stab")) {
-        beta.push_back(mean_curve(g, "beta_stab", g.label));
+        beta.push_back(mean_curve(g, "beta_stab", name));
         beta.back().colour = colour_of(g.label);
       }
       if (has_column(g, "energy_ratio")) {
-        ratio.push_back(mean_curve(g, "energy_ratio", g.label));
+        ratio.push_back(mean_curve(g, "energy_ratio", name));
         ratio.back().colour = colour_of(g.label);
         const auto a = value_of(setting_values(g.runs.front()->config), "contraction.alpha");
         if (!a.empty()) alpha = std::stod(a);

@@ -3,6 +3,7 @@
 // seed by seed, holding CartPole's maximum, and the provenance of the runs.
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -16,7 +17,9 @@
 #include "cdm/core/error.h"
 #include "experiments/algorithms.h"
 #include "experiments/report/report.h"
+#include "experiments/run.h"
 #include "experiments/report/statistics.h"
+#include "tests/support/read_file.h"
 #include "tests/support/temp_dir.h"
 
 namespace fs = std::filesystem;
@@ -163,6 +166,31 @@ TEST(Report, TheHeldFractionIsComparedWithTheReferencesSeedBySeed) {
               HasSubstr(fmt::format("| sac | 4/4 | 0.58 | {:+.2f} [{:+.2f}, {:+.2f}] (3 seeds) | {:.3f} ({:.3f}) | {:.2f} |",
                                     sd.mean, sd.ci_low, sd.ci_high, p, p, detectable_difference(sd.std, 3))));
   EXPECT_THAT(rep.markdown, HasSubstr("| cdm | 3/3 | 0.89 | — | — | — |"));
+}
+
+TEST(Report, AGroupOfManySettingsIsNamedInTheFiguresByItsRunsVariant) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed";
+  cdm::test::TempDir tmp;
+  const std::vector<std::string> literal{"contraction.loss_form=difference", "displacement.method=finite_difference",
+                                         "displacement.loop=open", "metric.max_eigenvalue=0"};
+  for (uint64_t s = 0; s < 2; ++s) {
+    write_run(tmp.path() / "runs" / fmt::format("reacher-cdm-s{}", s), "cdm", "reacher", s, {-20, -8, -5});
+    const auto dir = tmp.path() / "runs" / fmt::format("reacher-cdm_literal-s{}", s);
+    write_run(dir, "cdm", "reacher", s, {-20, -9, -4});
+    auto c = load_run_config(dir.string());
+    for (const auto& kv : literal) cdm::config::apply_override(c, kv);
+    std::ofstream(dir / "config.yaml") << cdm::config::to_yaml(c);
+  }
+  auto o = options(tmp.path() / "runs");
+  o.plots = true;
+  o.out_dir = (tmp.path() / "report").string();
+  const auto rep = write_report(o);
+  // The tables give the whole label; the figures the variant's name, so that the key fits.
+  EXPECT_THAT(rep.markdown, HasSubstr("| cdm metric.max_eigenvalue=0 contraction.loss_form=difference displacement.method"));
+  const auto gp = cdm::test::read_file(tmp.path() / "report" / "curves-reacher.gp");
+  EXPECT_THAT(gp, HasSubstr("title 'cdm_literal'"));
+  EXPECT_THAT(gp, HasSubstr("title 'cdm'"));
+  EXPECT_THAT(gp, ::testing::Not(HasSubstr("title 'cdm contraction.loss_form")));
 }
 
 TEST(Report, RunsWithoutAFirstEvaluationAreLeftOutAndCounted) {
