@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <tuple>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -37,12 +38,15 @@ std::vector<fs::path> run_videos(const std::string& run_dir) {
     const bool partial = name.find(".partial.") != std::string::npos;
     if (e.is_regular_file(ec) && e.path().extension() == ".mp4" && !partial) out.push_back(e.path());
   }
+  // (name before its trailing digits, the digits without leading zeros, shorter first): numbers of
+  // any length compare as numbers.
   const auto key = [](const fs::path& p) {
     const std::string n = p.stem().string();
     size_t i = n.size();
     while (i > 0 && std::isdigit(static_cast<unsigned char>(n[i - 1]))) --i;
-    const long long number = i < n.size() ? std::stoll(n.substr(i)) : -1;
-    return std::make_pair(n.substr(0, i), number);
+    std::string digits = n.substr(i);
+    digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size()));
+    return std::make_tuple(n.substr(0, i), digits.size(), digits);
   };
   std::sort(out.begin(), out.end(), [&](const fs::path& a, const fs::path& b) { return key(a) < key(b); });
   return out;
@@ -103,6 +107,32 @@ std::map<uint64_t, double> finals_by_seed(const Group& g) {
     if (std::isfinite(r->final_return)) out[r->config.seed] = r->final_return;
   }
   return out;
+}
+
+// A method's values against the reference's on the seeds both have: the differences (mine −
+// theirs) summarised, the paired t-test and the difference it would detect (NaN without pairs).
+struct SeedComparison {
+  size_t pairs = 0;
+  Summary difference{0, std::nan(""), std::nan(""), std::nan(""), std::nan("")};
+  double p = std::nan(""), detectable = std::nan("");
+};
+SeedComparison compare_by_seed(const std::map<uint64_t, double>& mine, const std::map<uint64_t, double>& theirs) {
+  std::vector<double> a, b, d;
+  for (const auto& [seed, v] : mine) {
+    const auto it = theirs.find(seed);
+    if (it == theirs.end()) continue;
+    a.push_back(v);
+    b.push_back(it->second);
+    d.push_back(v - it->second);
+  }
+  SeedComparison c;
+  c.pairs = d.size();
+  if (!d.empty()) {
+    c.difference = summarize(d);
+    c.p = paired_t_p_value(a, b);
+    c.detectable = detectable_difference(c.difference.std, d.size());
+  }
+  return c;
 }
 
 // Env steps of the first evaluation at or above `target` (NaN: none).
@@ -423,20 +453,12 @@ Report build_report(const ReportOptions& o) {
       g.difference = Summary{0, kNaN, kNaN, kNaN, kNaN};
       g.pairs = 0;
       if (compared) {
-        const auto mine = finals_by_seed(g), theirs = finals_by_seed(*ref);
-        std::vector<double> a, b, d;
-        for (const auto& [seed, v] : mine) {
-          const auto it = theirs.find(seed);
-          if (it == theirs.end()) continue;
-          a.push_back(v);
-          b.push_back(it->second);
-          d.push_back(v - it->second);
-        }
-        g.pairs = d.size();
-        if (!d.empty()) {
-          g.difference = summarize(d);
-          g.paired_p = paired_t_p_value(a, b);
-          g.detectable = detectable_difference(g.difference.std, d.size());
+        const auto c = compare_by_seed(finals_by_seed(g), finals_by_seed(*ref));
+        g.pairs = c.pairs;
+        if (c.pairs > 0) {
+          g.difference = c.difference;
+          g.paired_p = c.p;
+          g.detectable = c.detectable;
         }
       }
       std::vector<double> reached;
@@ -737,31 +759,12 @@ Report write_report(const ReportOptions& o) {
         }
         return out;
       };
-      struct HeldComparison {
-        Summary difference{0, kNaN, kNaN, kNaN, kNaN};
-        double p = kNaN, detectable = kNaN;
-      };
-      std::vector<HeldComparison> held_cmp;
+      std::vector<SeedComparison> held_cmp;
       std::vector<double> held_p;
       for (const auto& g : rep.groups) {
         if (g.env != es.env) continue;
-        HeldComparison c;
-        if (held_ref && &g != held_ref) {
-          const auto mine = held_by_seed(g), theirs = held_by_seed(*held_ref);
-          std::vector<double> a, b, diff;
-          for (const auto& [seed, v] : mine) {
-            const auto it = theirs.find(seed);
-            if (it == theirs.end()) continue;
-            a.push_back(v);
-            b.push_back(it->second);
-            diff.push_back(v - it->second);
-          }
-          if (!diff.empty()) {
-            c.difference = summarize(diff);
-            c.p = paired_t_p_value(a, b);
-            c.detectable = detectable_difference(c.difference.std, diff.size());
-          }
-        }
+        const auto c = held_ref && &g != held_ref ? compare_by_seed(held_by_seed(g), held_by_seed(*held_ref))
+                                                  : SeedComparison{};
         held_cmp.push_back(c);
         held_p.push_back(c.p);
       }

@@ -121,6 +121,13 @@ TEST(Caption, TheTextIsDrawnInTheTopLeftCornerOnly) {
   }
   EXPECT_GT(corner, 500u);
   EXPECT_EQ(elsewhere, 0u);
+  // The text itself is drawn (a font was found), not only its band: another text, other pixels.
+  Frame g(200, 100);
+  std::fill(g.rgb.begin(), g.rgb.end(), 200);
+  experiments::video::draw_caption(g, "return -98.70  step 7");
+  size_t differ = 0;
+  for (size_t i = 0; i < f.rgb.size(); ++i) differ += f.rgb[i] != g.rgb[i];
+  EXPECT_GT(differ, 30u);
 }
 
 TEST(MujocoScene, ASceneKeepsDrawingAfterAnotherIsGone) {
