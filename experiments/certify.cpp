@@ -30,6 +30,9 @@ struct Lockstep {
   std::vector<std::vector<double>> obs;
   std::vector<char> alive;      // neither terminated nor truncated yet
   std::vector<char> terminated;
+  // obs[i] is a state the trajectory reached at the latest step (or its start): the step that ends
+  // an episode, by termination or by its time limit, still yields a real next state.
+  std::vector<char> current;
   int obs_dim = 0, act_dim = 0;
 
   void add(std::unique_ptr<envs::Env> env, std::vector<double> o) {
@@ -39,6 +42,7 @@ struct Lockstep {
     obs.push_back(std::move(o));
     alive.push_back(1);
     terminated.push_back(0);
+    current.push_back(1);
   }
   // The observations [B, n] in double precision, and as the networks take them.
   torch::Tensor obs_double() const {
@@ -59,6 +63,7 @@ struct Lockstep {
     auto a = act.accessor<double, 2>();
     std::vector<double> u(static_cast<size_t>(act_dim));
     for (size_t i = 0; i < envs.size(); ++i) {
+      current[i] = alive[i];
       if (!alive[i]) continue;
       for (int j = 0; j < act_dim; ++j) u[static_cast<size_t>(j)] = a[static_cast<int64_t>(i)][j];
       const auto info = envs[i]->step_into(u.data(), obs[i].data());
@@ -204,7 +209,7 @@ Certificate certify(agents::Algorithm& algorithm, const agents::RunConfig& confi
     int64_t count = 0;
     for (int i = 0; i < o.pairs; ++i) {
       const auto k = static_cast<size_t>(i);
-      if (t > 0 && !(a.alive[k] && b.alive[k])) continue;
+      if (!(a.current[k] && b.current[k])) continue;
       const double d = norm(a.obs[k], b.obs[k]);
       if (t == 0) {
         e0[k] = energy[i];
@@ -233,7 +238,7 @@ Certificate certify(agents::Algorithm& algorithm, const agents::RunConfig& confi
     }
     true_obs.push_back(a.obs_tensor());
     auto alive = torch::empty({o.pairs}, torch::kBool);
-    for (int i = 0; i < o.pairs; ++i) alive[i] = a.alive[static_cast<size_t>(i)] != 0;
+    for (int i = 0; i < o.pairs; ++i) alive[i] = a.current[static_cast<size_t>(i)] != 0;
     true_alive.push_back(alive);
   }
   c.true_fit = contraction::fit_exponential_bound(ratios);

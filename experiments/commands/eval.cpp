@@ -10,6 +10,7 @@
 #include "cdm/core/error.h"
 #include "experiments/algorithms.h"
 #include "experiments/commands/commands.h"
+#include "experiments/evaluation_record.h"
 #include "experiments/run.h"
 
 namespace cdm::experiments {
@@ -23,6 +24,7 @@ struct EvalArgs {
   std::vector<std::string> sets;
   double obs_noise = 0.0;
   double model_noise = 0.0;
+  bool record = false;
 };
 
 int run_eval(const EvalArgs& a, std::ostream& out) {
@@ -60,13 +62,30 @@ int run_eval(const EvalArgs& a, std::ostream& out) {
     agent = make_algorithm(cfg.algo, cfg, device);
     agents::load_checkpoint(*agent, checkpoint_path(a.run));
   }
-  const auto r = agent->evaluate(a.episodes, a.seed ? *a.seed : evaluation_seed(cfg.seed));
+  const uint64_t seed = a.seed ? *a.seed : evaluation_seed(cfg.seed);
+  const auto r = agent->evaluate(a.episodes, seed);
   std::string noise;
   if (a.obs_noise > 0) noise += fmt::format(", observation noise {} std", a.obs_noise);
   if (a.model_noise > 0) noise += fmt::format(", model noise {} std", a.model_noise);
   out << fmt::format("{} {} iteration {} ({} env steps): return {:.2f} ± {:.2f} over {} episodes{}\n", cfg.algo,
                      cfg.env.name, agent->iteration(), agent->env_steps(), r.mean, r.std, a.episodes, noise);
   if (cfg.env.cost) out << fmt::format("cost {:.2f} per episode\n", r.cost);
+  if (a.record) {
+    EvaluationRecord rec;
+    rec.obs_noise = a.obs_noise;
+    rec.model_noise = a.model_noise;
+    rec.episodes = a.episodes;
+    rec.run_seed = !a.seed || *a.seed == evaluation_seed(cfg.seed);
+    rec.seed = seed;
+    rec.sets = a.sets;
+    rec.env_steps = agent->env_steps();
+    rec.mean = r.mean;
+    rec.std = r.std;
+    rec.cost = r.cost;
+    rec.returns = r.returns;
+    record_evaluation(a.run, rec);
+    out << fmt::format("recorded in {}/{} ({})\n", a.run, kEvaluationsFile, rec.condition());
+  }
   return 0;
 }
 
@@ -87,6 +106,8 @@ void add_eval_command(CLI::App& app, Action& action) {
                   "Gaussian noise on the model's predictions (model.noise) where the policy acts through its model "
                   "(pets); for the others model noise is a training setting")
       ->check(CLI::Range(0.0, 100.0));
+  cmd->add_flag("--record", args->record,
+               "Keep the result in DIR/evaluations.json (one entry per condition; cdm report compares them by seed)");
   cmd->add_option("--set", args->sets,
                   "key=value override of the run's config for this evaluation (e.g. env.cost=true); the "
                   "network sizes must stay those of the checkpoint");

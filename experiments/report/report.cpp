@@ -15,6 +15,7 @@
 #include "cdm/core/atomic_file.h"
 #include "cdm/core/config.h"
 #include "cdm/core/error.h"
+#include "experiments/report/measurements.h"
 #include "experiments/report/plots.h"
 #include "experiments/report/scores.h"
 #include "experiments/run.h"
@@ -107,32 +108,6 @@ std::map<uint64_t, double> finals_by_seed(const Group& g) {
     if (std::isfinite(r->final_return)) out[r->config.seed] = r->final_return;
   }
   return out;
-}
-
-// A method's values against the reference's on the seeds both have: the differences (mine −
-// theirs) summarised, the paired t-test and the difference it would detect (NaN without pairs).
-struct SeedComparison {
-  size_t pairs = 0;
-  Summary difference{0, std::nan(""), std::nan(""), std::nan(""), std::nan("")};
-  double p = std::nan(""), detectable = std::nan("");
-};
-SeedComparison compare_by_seed(const std::map<uint64_t, double>& mine, const std::map<uint64_t, double>& theirs) {
-  std::vector<double> a, b, d;
-  for (const auto& [seed, v] : mine) {
-    const auto it = theirs.find(seed);
-    if (it == theirs.end()) continue;
-    a.push_back(v);
-    b.push_back(it->second);
-    d.push_back(v - it->second);
-  }
-  SeedComparison c;
-  c.pairs = d.size();
-  if (!d.empty()) {
-    c.difference = summarize(d);
-    c.p = paired_t_p_value(a, b);
-    c.detectable = detectable_difference(c.difference.std, d.size());
-  }
-  return c;
 }
 
 // Env steps of the first evaluation at or above `target` (NaN: none).
@@ -639,6 +614,9 @@ Report write_report(const ReportOptions& o) {
     const std::string& label = it == label_of_figure_name.end() ? name : it->second;
     return label == o.reference || label.rfind(o.reference + " ", 0) == 0;
   };
+  std::string measurements_csv;
+  int stale = 0;
+  for (const auto& r : rep.runs) stale += r.stale_measurements;
   for (const auto& es : rep.envs) {
     int d = 1;
     for (const auto& g : rep.groups) {
@@ -794,6 +772,10 @@ Report write_report(const ReportOptions& o) {
           "last evaluation; paired t-test, Holm–Bonferroni over this table's comparisons; detectable Δ: the difference "
           "the paired test would find with 80 % power at α = 0.05.\n\n",
           o.reference);
+    }
+    if (const auto m = measurements_table(rep.groups, es.env, o.reference, figure_name); !m.markdown.empty()) {
+      md += fmt::format("### Certificates and recorded evaluations on {}\n\n", es.env) + m.markdown;
+      measurements_csv += m.csv_rows;
     }
     bar_titles.push_back(es.env + ": final return (mean, 95 % CI)");
     bars.push_back(env_bars);
@@ -970,6 +952,12 @@ Report write_report(const ReportOptions& o) {
   for (const auto& [k, count] : builds) md += fmt::format("| {} | {} |\n", count, k);
   md += "\n";
 
+  if (stale > 0) {
+    md += fmt::format(
+        "{} measurement{} of another checkpoint than {} run's last evaluation (a certificate.json or an "
+        "evaluations.json entry made before the run trained on) {} left out.\n\n",
+        stale, stale == 1 ? "" : "s", stale == 1 ? "its" : "a", stale == 1 ? "is" : "are");
+  }
   md += "## Runs\n\n| run | status | env steps | final return | best return | wall time |\n|---|---|---|---|---|---|\n";
   for (const auto& r : rep.runs) {
     md += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", r.dir, r.status, r.env_steps, fmt_num(r.final_return, 2),
@@ -978,6 +966,9 @@ Report write_report(const ReportOptions& o) {
   rep.markdown = md;
   write_text_atomic((fs::path(o.out_dir) / "report.md").string(), md);
   write_text_atomic((fs::path(o.out_dir) / "groups.csv").string(), csv);
+  if (!measurements_csv.empty()) {
+    write_text_atomic((fs::path(o.out_dir) / "measurements.csv").string(), kMeasurementsCsvHeader + measurements_csv);
+  }
   return rep;
 }
 

@@ -5,17 +5,97 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "cdm/core/error.h"
+#include "experiments/evaluation_record.h"
 #include "experiments/run.h"
 
 namespace fs = std::filesystem;
 
 namespace cdm::experiments::report {
 namespace {
+
+using Scale = Measurement::Scale;
+
+// A finite number at `path` of `j` (nullopt: absent, null — NaN is written as null — or not finite).
+std::optional<double> number_at(const nlohmann::json& j, const nlohmann::json::json_pointer& path) {
+  if (!j.contains(path)) return std::nullopt;
+  const auto& v = j.at(path);
+  if (!v.is_number()) return std::nullopt;
+  const double x = v.get<double>();
+  return std::isfinite(x) ? std::optional<double>(x) : std::nullopt;
+}
+
+// The last finite entry of the array at `path`, if it is the array's last entry.
+std::optional<double> last_of(const nlohmann::json& j, const nlohmann::json::json_pointer& path) {
+  if (!j.contains(path) || !j.at(path).is_array() || j.at(path).empty()) return std::nullopt;
+  const auto& v = j.at(path).back();
+  if (!v.is_number() || !std::isfinite(v.get<double>())) return std::nullopt;
+  return v.get<double>();
+}
+
+// certificate.json's headline values (experiments/certify.h), when it certifies the checkpoint at
+// `env_steps`.
+void read_certificate(const fs::path& dir, RunData& r) {
+  const auto path = dir / "certificate.json";
+  std::ifstream in(path);
+  if (!in) return;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("'{}' is not valid JSON: {}", path.string(), e.what()));
+  }
+  if (j.value("env_steps", int64_t{-1}) != r.env_steps) {
+    ++r.stale_measurements;
+    return;
+  }
+  using P = nlohmann::json::json_pointer;
+  const auto add = [&](const std::string& name, std::optional<double> v, Scale scale) {
+    if (v) r.measurements.push_back({name, *v, scale});
+  };
+  add("one-step, buffer, random direction", number_at(j, P("/one_step/replay_buffer/random_direction/fraction")),
+      Scale::kFraction);
+  add("one-step, buffer, exact worst direction",
+      number_at(j, P("/one_step/replay_buffer/exact_worst_direction/fraction")), Scale::kFraction);
+  add("one-step, box, exact worst direction", number_at(j, P("/one_step/box/exact_worst_direction/fraction")),
+      Scale::kFraction);
+  const auto T = j.contains(P("/options/horizon")) ? j.at(P("/options/horizon")).get<int64_t>() : int64_t{0};
+  add(fmt::format("model E_{}/E_0", T), last_of(j, P("/decay/model_mean_energy_ratio")), Scale::kRatio);
+  add(fmt::format("true env E_{}/E_0", T), last_of(j, P("/decay/true_env_mean_energy_ratio")), Scale::kRatio);
+  add("true env fitted rate lambda", number_at(j, P("/decay/true_env_fit/lambda")), Scale::kPlain);
+  add("basin, reset width x1", number_at(j, P("/basin/reset_width_x1/fraction")), Scale::kFraction);
+  add("basin, reset width x2", number_at(j, P("/basin/reset_width_x2/fraction")), Scale::kFraction);
+}
+
+// evaluations.json's returns of the checkpoint at `env_steps`, and for each noisy condition with a
+// clean one of the same episodes, seed and overrides, the change the noise makes.
+void read_recorded_evaluations(const fs::path& dir, RunData& r) {
+  std::vector<EvaluationRecord> current;
+  for (auto& e : read_evaluations(dir.string())) {
+    if (e.env_steps == r.env_steps) {
+      current.push_back(std::move(e));
+    } else {
+      ++r.stale_measurements;
+    }
+  }
+  for (const auto& e : current) r.measurements.push_back({"return, " + e.condition(), e.mean, Scale::kPlain});
+  for (const auto& e : current) {
+    if (!e.noisy()) continue;
+    auto clean = e;
+    clean.obs_noise = clean.model_noise = 0.0;
+    for (const auto& c : current) {
+      if (c.same_condition(clean)) {
+        r.measurements.push_back({"return change, " + e.condition(), e.mean - c.mean, Scale::kPlain});
+        break;
+      }
+    }
+  }
+}
 
 
 void find_runs(const fs::path& dir, int depth, std::vector<std::string>& out) {
@@ -89,6 +169,8 @@ RunData read_run(const std::string& dir) {
     const auto wall = r.metrics.column("wall_s");
     if (r.wall_s <= 0.0 && !wall.empty() && std::isfinite(wall.back())) r.wall_s = wall.back();
   }
+  read_certificate(d, r);
+  read_recorded_evaluations(d, r);
   return r;
 }
 

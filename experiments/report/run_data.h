@@ -12,6 +12,19 @@
 
 namespace cdm::experiments::report {
 
+// A measurement of a run's final checkpoint by another command: `cdm certify` (certificate.json) or
+// `cdm eval --record` (evaluations.json).
+struct Measurement {
+  enum class Scale {
+    kFraction,  // a fraction of states or starts, shown in %
+    kRatio,     // a positive ratio (energy growth), compared on a log scale
+    kPlain,     // a return, a rate
+  };
+  std::string name;  // e.g. "one-step, buffer, exact worst direction", "return, obs noise 0.1, 30 episodes"
+  double value = 0.0;
+  Scale scale = Scale::kPlain;
+};
+
 // A missing number: a column a run lacks, a statistic of too few runs.
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -31,6 +44,10 @@ struct RunData {
   std::string commit;        // the source's git commit, with " (modified)" when the tree had local changes
   std::string build_type;    // CMake build type
   std::string blas_kernel, gemm, cpu, vector_path;
+  // certificate.json's and evaluations.json's values of the checkpoint at env_steps, in that order;
+  // `stale_measurements` counts the files or entries of another checkpoint (left out).
+  std::vector<Measurement> measurements;
+  int stale_measurements = 0;
 
   bool finished() const { return status == "finished"; }
 };

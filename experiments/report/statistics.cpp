@@ -303,4 +303,23 @@ double normalized_score(double value, double random_score, double reference_scor
   return (value - random_score) / (reference_score - random_score);
 }
 
+SeedComparison compare_by_seed(const std::map<uint64_t, double>& mine, const std::map<uint64_t, double>& theirs) {
+  std::vector<double> a, b, d;
+  for (const auto& [seed, v] : mine) {
+    const auto it = theirs.find(seed);
+    if (it == theirs.end()) continue;
+    a.push_back(v);
+    b.push_back(it->second);
+    d.push_back(v - it->second);
+  }
+  SeedComparison c;
+  c.pairs = d.size();
+  if (!d.empty()) {
+    c.difference = summarize(d);
+    c.p = paired_t_p_value(a, b);
+    c.detectable = detectable_difference(c.difference.std, d.size());
+  }
+  return c;
+}
+
 }  // namespace cdm::experiments::report

@@ -7,9 +7,11 @@
 // Scores per task: the outer vector is the task (environment), the inner one its runs (seeds); tasks
 // may have different run counts, but none may be empty.
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <vector>
 
 namespace cdm::experiments::report {
@@ -50,6 +52,17 @@ std::vector<double> holm_adjust(const std::vector<double>& p_values);
 // (t_{1−α/2, n−1} + t_{power, n−1}) · sd / √n (the usual normal-approximation form with Student's
 // quantiles). NaN with fewer than 2 pairs.
 double detectable_difference(double sd, size_t n, double alpha = 0.05, double power = 0.8);
+
+// One method's values against the reference's on the seeds both have: the differences (mine −
+// theirs) summarised, the paired t-test and the difference it would detect (NaN without pairs;
+// `difference.n` = 0 without any pair).
+struct SeedComparison {
+  size_t pairs = 0;
+  Summary difference{0, NAN, NAN, NAN, NAN};
+  double p = NAN, detectable = NAN;
+};
+SeedComparison compare_by_seed(const std::map<uint64_t, double>& mine, const std::map<uint64_t, double>& theirs);
+
 
 // Interquartile mean of `x` (not empty), as rliable and scipy.stats.trim_mean(x, 0.25): sorted,
 // floor(n/4) values dropped from each end, mean of the rest.

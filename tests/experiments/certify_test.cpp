@@ -4,10 +4,14 @@
 #include <fstream>
 #include <regex>
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cdm/agents/algorithm.h"
+#include "experiments/algorithms.h"
+#include "experiments/evaluation_record.h"
 #include "experiments/run.h"
 #include "tests/support/run_cli.h"
 #include "tests/support/temp_dir.h"
@@ -93,6 +97,24 @@ TEST(Certify, CdmRunGetsEveryPartOfTheCertificate) {
   EXPECT_THAT(c.table(), HasSubstr("exact worst direction"));
 }
 
+// Reacher's episodes last 50 steps, the default horizon: the state the time limit's step reaches is
+// real, so the pairs are still measured at T.
+TEST(Certify, TrueDecayCountsTheStateTheTimeLimitsStepReaches) {
+  cdm::test::TempDir tmp;
+  const auto dir = train_tiny(tmp.path() / "run", "cdm");
+  auto o = small_options();
+  o.horizon = 8;
+  // Episodes of exactly the horizon: every pair ends by truncation at its 8th step.
+  auto cfg = experiments::load_run_config(dir.string());
+  cfg.env.max_episode_steps = 8;
+  auto agent = experiments::make_algorithm(cfg.algo, cfg, torch::kCPU);
+  agents::load_checkpoint(*agent, experiments::checkpoint_path(dir.string()));
+  const auto c = experiments::certify(*agent, cfg, o);
+  ASSERT_EQ(c.true_decay.count.size(), 9u);
+  EXPECT_EQ(c.true_decay.count[8], o.pairs);
+  EXPECT_TRUE(std::isfinite(c.true_decay.mean_ratio[8]));
+}
+
 TEST(Certify, SacRunIsCertifiedUnderTheEuclideanMetricWithoutModelParts) {
   cdm::test::TempDir tmp;
   const auto dir = train_tiny(tmp.path() / "run", "sac");
@@ -147,6 +169,32 @@ TEST(Eval, ObservationAndModelNoise) {
   EXPECT_EQ(model.code, 1);
   EXPECT_THAT(model.err, HasSubstr("acts without its model"));
   EXPECT_THAT(model.err, HasSubstr("--set model.noise=0.1"));
+}
+
+TEST(Eval, RecordKeepsOneEntryPerConditionBesideTheRun) {
+  cdm::test::TempDir tmp;
+  const auto dir = train_tiny(tmp.path() / "run", "cdm");
+  const auto clean = cdm::test::run_cli({"eval", "--run", dir.string(), "--episodes", "3", "--record"});
+  ASSERT_EQ(clean.code, 0) << clean.err;
+  EXPECT_THAT(clean.out, HasSubstr("recorded in"));
+  EXPECT_THAT(clean.out, HasSubstr("(no noise, 3 episodes)"));
+  const auto noisy =
+      cdm::test::run_cli({"eval", "--run", dir.string(), "--episodes", "3", "--obs-noise", "0.5", "--record"});
+  ASSERT_EQ(noisy.code, 0) << noisy.err;
+  // The same condition again replaces its entry.
+  ASSERT_EQ(cdm::test::run_cli({"eval", "--run", dir.string(), "--episodes", "3", "--record"}).code, 0);
+  const auto records = experiments::read_evaluations(dir.string());
+  ASSERT_EQ(records.size(), 2u);
+  EXPECT_EQ(records[0].condition(), "no noise, 3 episodes");
+  EXPECT_EQ(records[1].condition(), "obs noise 0.5, 3 episodes");
+  EXPECT_EQ(records[0].env_steps, 500);
+  EXPECT_TRUE(records[0].run_seed);
+  ASSERT_EQ(records[1].returns.size(), 3u);
+  EXPECT_EQ(returned(noisy.out), fmt::format("{:.2f} ± {:.2f}", records[1].mean, records[1].std));
+  // Without --record nothing is written.
+  const auto before = read_json(dir / "evaluations.json");
+  ASSERT_EQ(cdm::test::run_cli({"eval", "--run", dir.string(), "--episodes", "2"}).code, 0);
+  EXPECT_EQ(read_json(dir / "evaluations.json"), before);
 }
 
 TEST(Certify, LearnedCcmIsCertifiedUnderTheInverseOfItsDualMetric) {

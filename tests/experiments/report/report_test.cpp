@@ -21,34 +21,15 @@
 #include "experiments/report/statistics.h"
 #include "tests/support/read_file.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/written_run.h"
 
 namespace fs = std::filesystem;
 using namespace cdm::experiments;
 using namespace cdm::experiments::report;
 using ::testing::HasSubstr;
+using cdm::test::write_run;
 
 namespace {
-
-// A finished run of `algo` on `env` with seed `seed` whose evaluations are `returns`, one every
-// 1,000 env steps; `beta0` sets stability.beta_stab_init (a second group of cdm).
-void write_run(const fs::path& dir, const std::string& algo, const std::string& env, uint64_t seed,
-               const std::vector<double>& returns, double beta0 = -1) {
-  fs::create_directories(dir);
-  auto c = make_run_config(algo);
-  c.env.name = env;
-  c.seed = seed;
-  c.steps = static_cast<int64_t>(returns.size()) * 1000;
-  if (beta0 >= 0) cdm::config::apply_override(c, fmt::format("stability.beta_stab_init={}", beta0));
-  std::ofstream(dir / "config.yaml") << cdm::config::to_yaml(c);
-  std::ofstream m(dir / "metrics.csv");
-  m << "iteration,env_steps,wall_s,eval_return,eval_return_std\n";
-  for (size_t i = 0; i < returns.size(); ++i) m << i + 1 << ',' << (i + 1) * 1000 << ',' << i + 1 << ',' << returns[i] << ",1\n";
-  std::ofstream(dir / "summary.json") << fmt::format(
-      R"({{"status": "finished", "final_eval_return": {}, "wall_s": 10, "preset": "efficient",
- "build": {{"commit": "0123abc", "modified": true, "build_type": "Release"}},
- "runtime": {{"blas_kernel": "Zen", "gemm": "onednn", "cpu": "Test CPU", "vector_path": "avx2"}}}})",
-      returns.back());
-}
 
 ReportOptions options(const fs::path& runs) {
   ReportOptions o;
