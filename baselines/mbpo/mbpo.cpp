@@ -184,6 +184,8 @@ agents::EvalResult Mbpo::evaluate(int episodes, uint64_t seed) {
   return runner_.evaluate(agents::acting(*sac_, true), episodes, seed);
 }
 
+agents::ClosedLoopView Mbpo::closed_loop_view() { return agents::policy_closed_loop_view(*sac_, runner_.replay()); }
+
 std::string Mbpo::fingerprint() const {
   const auto& spec = runner_.spec();
   const auto& c = settings_;

@@ -74,6 +74,14 @@ agents::EvalResult Td3::evaluate(int episodes, uint64_t seed) {
   return runner_.evaluate([this](const double* o, double* a) { td3_->act(o, a); }, episodes, seed);
 }
 
+agents::ClosedLoopView Td3::closed_loop_view() {
+  agents::ClosedLoopView v;
+  auto* learner = td3_.get();
+  v.policy = [learner](const torch::Tensor& x) { return learner->act(x); };
+  v.states = runner_.replay().stored().obs;
+  return v;
+}
+
 std::string Td3::fingerprint() const {
   const auto& spec = runner_.spec();
   return fmt::format("algo=td3 env={} obs={} act={} td3={}x{}", spec.name, spec.obs_dim, spec.act_dim,

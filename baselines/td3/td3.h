@@ -30,6 +30,8 @@ class Td3 : public agents::Algorithm {
   std::vector<std::string> stat_columns() const override;
   agents::IterationStats iterate() override;
   agents::EvalResult evaluate(int episodes, uint64_t seed) override;
+  // The actor μ(s) over the replay buffer, under the Euclidean metric, without model parts.
+  agents::ClosedLoopView closed_loop_view() override;
   int64_t env_steps() const override { return runner_.env_steps(); }
   int64_t iteration() const override { return runner_.iteration(); }
   std::string fingerprint() const override;

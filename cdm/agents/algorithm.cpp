@@ -22,7 +22,7 @@ double IterationStats::value(const std::string& name) const {
 
 ClosedLoopView Algorithm::closed_loop_view() {
   throw Error(fmt::format("{} offers no closed loop to examine (a deterministic policy over a replay buffer): "
-                          "certificates and noise studies cover cdm, sac and learned_ccm",
+                          "certificates and noise studies cover cdm, learned_ccm, mbpo, sac and td3",
                           name()));
 }
 

@@ -97,10 +97,18 @@ MeasurementsTable measurements_table(const std::vector<Group>& groups, const std
       rows.push_back(std::move(row));
     }
   }
-  std::vector<double> p;
-  for (const auto& r : rows) p.push_back(r.against.p);
-  const auto holm = holm_adjust(p);
-  for (size_t i = 0; i < rows.size(); ++i) rows[i].holm = holm[i];
+  // One family per method: its comparisons with the reference in this table.
+  for (const auto& g : groups) {
+    std::vector<double> p;
+    std::vector<Row*> of;
+    for (auto& r : rows) {
+      if (r.group != &g) continue;
+      p.push_back(r.against.p);
+      of.push_back(&r);
+    }
+    const auto holm = holm_adjust(p);
+    for (size_t i = 0; i < of.size(); ++i) of[i]->holm = holm[i];
+  }
 
   auto& md = out.markdown;
   md += fmt::format(
@@ -109,12 +117,12 @@ MeasurementsTable measurements_table(const std::vector<Group>& groups, const std
       "docs/stability.md) and `cdm eval --run DIR --record` (evaluations.json: returns under each condition "
       "recorded; *return change* is a noisy condition's return minus the same episodes' without noise). Ratios "
       "are geometric means and their Δ a factor (compared on a log scale); fractions are in % (their intervals "
-      "cut to [0, 100] %) and their Δ in points. Δ vs {}: paired by seed; paired t-test with the "
-      "Holm–Bonferroni adjustment over this table's comparisons in brackets; detectable Δ: what the paired "
-      "test would find with 80 % power at α = 0.05.\n\n"
+      "cut to [0, 100] %) and their Δ in points. Δ vs {}: paired by seed; paired t-test with, in brackets, "
+      "the Holm–Bonferroni adjustment over the method's comparisons with {} in this table (one family per "
+      "method); detectable Δ: what the paired test would find with 80 % power at α = 0.05.\n\n"
       "| measurement | method | runs | mean [95 % CI] | Δ vs {} (paired) [95 % CI] | paired p (Holm) | "
       "detectable Δ |\n|---|---|---|---|---|---|---|\n",
-      reference, reference);
+      reference, reference, reference);
   for (const auto& r : rows) {
     const auto& s = r.summary;
     // A fraction's interval is cut to [0, 1], where its values lie.

@@ -25,8 +25,8 @@ inline constexpr const char* kMeasurementsCsvHeader =
 // The table of `env`'s groups: per measurement and method, the mean over runs with its 95 %
 // t-interval (ratios: geometric mean and interval), and against `reference` on the seeds both have
 // the paired difference (ratios: the factor), its paired t-test with the Holm–Bonferroni adjustment
-// over this table's comparisons, and the difference the test would detect. `name` gives a group's
-// name in the table.
+// over that method's comparisons in this table (one family per method), and the difference the test
+// would detect. `name` gives a group's name in the table.
 MeasurementsTable measurements_table(const std::vector<Group>& groups, const std::string& env,
                                      const std::string& reference,
                                      const std::function<std::string(const Group&)>& name);

@@ -128,6 +128,26 @@ TEST(Certify, SacRunIsCertifiedUnderTheEuclideanMetricWithoutModelParts) {
   expect_proportion(j["basin"]["reset_width_x1"], 20);
 }
 
+TEST(Certify, MbpoAndTd3AreCertifiedUnderTheEuclideanMetricAndTakeObservationNoise) {
+  for (const std::string algo : {"mbpo", "td3"}) {
+    cdm::test::TempDir tmp;
+    const auto dir = train_tiny(tmp.path() / "run", algo);
+    experiments::certify_run(dir.string(), small_options());
+    const auto j = read_json(dir / "certificate.json");
+    EXPECT_EQ(j["metric"], "identity") << algo;
+    EXPECT_FALSE(j["model"].get<bool>()) << algo;
+    EXPECT_TRUE(std::isfinite(j["decay"]["true_env_fit"]["lambda"].get<double>())) << algo;
+    expect_proportion(j["basin"]["reset_width_x1"], 20);
+    const auto noisy = cdm::test::run_cli({"eval", "--run", dir.string(), "--episodes", "2", "--obs-noise", "0.1"});
+    EXPECT_EQ(noisy.code, 0) << algo << ": " << noisy.err;
+  }
+  cdm::test::TempDir tmp;
+  const auto ppo = train_tiny(tmp.path() / "ppo", "ppo");
+  const auto r = cdm::test::run_cli({"certify", "--run", ppo.string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("ppo offers no closed loop"));
+}
+
 TEST(Certify, CommandPrintsTheTableAndRejectsBadInput) {
   cdm::test::TempDir tmp;
   const auto dir = train_tiny(tmp.path() / "run", "cdm");

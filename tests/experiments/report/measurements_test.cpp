@@ -68,6 +68,13 @@ TEST(Measurements, CertificatesAndEvaluationsAreComparedSeedBySeed) {
     record(b, 0, clean_off[s]);
     record(b, 0.1, noisy_off[s]);
   }
+  // SAC with one measurement: a family of its own.
+  const std::vector<double> clean_sac{150, 170, 175};
+  for (uint64_t s = 0; s < 3; ++s) {
+    const auto c = runs / fmt::format("sac-s{}", s);
+    cdm::test::write_run(c, "sac", "cartpole_continuous", s, {100, 150, 200});
+    record(c, 0, clean_sac[s]);
+  }
   // A fourth seed without the term whose measurements are of an earlier checkpoint: left out.
   const auto stale = runs / "off-s3";
   cdm::test::write_run(stale, "cdm", "cartpole_continuous", 3, {100, 150, 200}, 0);
@@ -85,7 +92,7 @@ TEST(Measurements, CertificatesAndEvaluationsAreComparedSeedBySeed) {
   EXPECT_THAT(md, HasSubstr("### Certificates and recorded evaluations on cartpole_continuous"));
   EXPECT_THAT(md, HasSubstr("2 measurements of another checkpoint than a run's last evaluation"));
 
-  // Holm over the table's six comparisons: worst direction, model ratio, the fitted rate (equal:
+  // Holm over the method's six comparisons: worst direction, model ratio, the fitted rate (equal:
   // p = 1), the two returns and the return change (the true-environment ratio is null: no row).
   std::vector<double> change_cdm, change_off;
   for (size_t i = 0; i < 3; ++i) {
@@ -117,6 +124,8 @@ TEST(Measurements, CertificatesAndEvaluationsAreComparedSeedBySeed) {
   // The change the noise makes, beside the returns.
   EXPECT_THAT(md, HasSubstr(fmt::format("| return change, obs noise 0.1, 30 episodes | {} | 3 | -73.3 [", off)));
   EXPECT_THAT(md, HasSubstr(fmt::format("(3 seeds) | {:.3f} ({:.3f}) |", p[5], holm[5])));
+  const double p_sac = paired_t_p_value(clean_sac, clean_cdm);
+  EXPECT_THAT(md, HasSubstr(fmt::format("(3 seeds) | {:.3f} ({:.3f}) |", p_sac, p_sac)));
   // A null ratio is not a measurement; the stale run's values are nowhere.
   EXPECT_THAT(md, Not(HasSubstr("true env E_50/E_0")));
   EXPECT_THAT(md, Not(HasSubstr("-50")));
