@@ -184,7 +184,17 @@ agents::EvalResult Mbpo::evaluate(int episodes, uint64_t seed) {
   return runner_.evaluate(agents::acting(*sac_, true), episodes, seed);
 }
 
-agents::ClosedLoopView Mbpo::closed_loop_view() { return agents::policy_closed_loop_view(*sac_, runner_.replay()); }
+agents::ClosedLoopView Mbpo::closed_loop_view() {
+  auto v = agents::policy_closed_loop_view(*sac_, runner_.replay());
+  // One combined member [1, B, n]: the elites' mean next state without noise (the `expectation`
+  // propagation); its tangents come from double backward.
+  auto model = model_.ptr();
+  v.model = [model](const torch::Tensor& obs, const torch::Tensor& act) {
+    const auto y = model->predict(obs, act, model->elites()).mean.mean(0);
+    return (obs + y.narrow(-1, 0, model->obs_dim())).unsqueeze(0);
+  };
+  return v;
+}
 
 std::string Mbpo::fingerprint() const {
   const auto& spec = runner_.spec();

@@ -64,8 +64,8 @@ class Mbpo : public agents::Algorithm {
   std::vector<std::string> stat_columns() const override;
   agents::IterationStats iterate() override;
   agents::EvalResult evaluate(int episodes, uint64_t seed) override;
-  // SAC's mean action over the real replay buffer, under the Euclidean metric; the probabilistic
-  // ensemble offers no forward-mode tangent, so the certificate has no model parts.
+  // SAC's mean action over the real replay buffer and the elites' mean next state, under the
+  // Euclidean metric.
   agents::ClosedLoopView closed_loop_view() override;
   int64_t env_steps() const override { return runner_.env_steps(); }
   int64_t iteration() const override { return runner_.iteration(); }

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cdm/agents/algorithm.h"
+#include "cdm/contraction/certificate.h"
 #include "experiments/algorithms.h"
 #include "experiments/evaluation_record.h"
 #include "experiments/run.h"
@@ -135,7 +136,13 @@ TEST(Certify, MbpoAndTd3AreCertifiedUnderTheEuclideanMetricAndTakeObservationNoi
     experiments::certify_run(dir.string(), small_options());
     const auto j = read_json(dir / "certificate.json");
     EXPECT_EQ(j["metric"], "identity") << algo;
-    EXPECT_FALSE(j["model"].get<bool>()) << algo;
+    // MBPO's model (the elites' mean) gets the model parts; TD3 has none.
+    EXPECT_EQ(j["model"].get<bool>(), algo == "mbpo") << algo;
+    if (algo == "mbpo") {
+      expect_proportion(j["one_step"]["replay_buffer"]["exact_worst_direction"], 300);
+      EXPECT_EQ(j["decay"]["model_mean_energy_ratio"].size(), 9u);
+      EXPECT_GT(j["theorem2"]["model_error"]["held_out_transitions"].get<int64_t>(), 0);
+    }
     EXPECT_TRUE(std::isfinite(j["decay"]["true_env_fit"]["lambda"].get<double>())) << algo;
     expect_proportion(j["basin"]["reset_width_x1"], 20);
     const auto noisy = cdm::test::run_cli({"eval", "--run", dir.string(), "--episodes", "2", "--obs-noise", "0.1"});
@@ -146,6 +153,32 @@ TEST(Certify, MbpoAndTd3AreCertifiedUnderTheEuclideanMetricAndTakeObservationNoi
   const auto r = cdm::test::run_cli({"certify", "--run", ppo.string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.err, HasSubstr("ppo offers no closed loop"));
+}
+
+// MBPO's closed-loop Jacobian (double backward through the elites' mean) against central
+// differences of x -> f(x, pi(x)).
+TEST(Certify, MbposClosedLoopJacobianMatchesFiniteDifferences) {
+  cdm::test::TempDir tmp;
+  const auto dir = train_tiny(tmp.path() / "run", "mbpo");
+  auto cfg = experiments::load_run_config(dir.string());
+  const auto agent = experiments::make_algorithm(cfg.algo, cfg, torch::kCPU);
+  agents::load_checkpoint(*agent, experiments::checkpoint_path(dir.string()));
+  const auto view = agent->closed_loop_view();
+  const auto x = view.states.slice(0, 0, 4).to(torch::kFloat);
+  const auto lin =
+      contraction::closed_loop_jacobian(view.model, view.policy, {{}, view.policy_tangent}, x);
+  const auto step = [&](const torch::Tensor& s) {
+    torch::NoGradGuard no_grad;
+    return view.model(s, view.policy(s))[0].to(torch::kDouble);
+  };
+  constexpr double h = 1e-2;
+  for (int64_t i = 0; i < x.size(1); ++i) {
+    auto e = torch::zeros_like(x);
+    e.select(-1, i).fill_(h);
+    const auto column = (step(x + e) - step(x - e)) / (2 * h);
+    EXPECT_TRUE(torch::allclose(lin.jacobian.select(-1, i), column, 2e-2, 2e-2))
+        << "column " << i << ": " << lin.jacobian.select(-1, i) << " vs " << column;
+  }
 }
 
 TEST(Certify, CommandPrintsTheTableAndRejectsBadInput) {
