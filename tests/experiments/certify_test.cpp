@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <regex>
 
 #include <fmt/format.h>
@@ -32,6 +33,14 @@ fs::path train_tiny(const fs::path& dir, const std::string& algo) {
   cfg.steps = 500;
   experiments::train_run(cfg, o);
   return dir;
+}
+
+// The algorithm of a run directory at its latest checkpoint, built from `cfg` (the run's config,
+// possibly changed: the network sizes must stay the checkpoint's).
+std::unique_ptr<agents::Algorithm> loaded(const fs::path& dir, const agents::RunConfig& cfg) {
+  auto agent = experiments::make_algorithm(cfg.algo, cfg, torch::kCPU);
+  agents::load_checkpoint(*agent, experiments::checkpoint_path(dir.string()));
+  return agent;
 }
 
 experiments::CertifyOptions small_options() {
@@ -108,8 +117,7 @@ TEST(Certify, TrueDecayCountsTheStateTheTimeLimitsStepReaches) {
   // Episodes of exactly the horizon: every pair ends by truncation at its 8th step.
   auto cfg = experiments::load_run_config(dir.string());
   cfg.env.max_episode_steps = 8;
-  auto agent = experiments::make_algorithm(cfg.algo, cfg, torch::kCPU);
-  agents::load_checkpoint(*agent, experiments::checkpoint_path(dir.string()));
+  const auto agent = loaded(dir, cfg);
   const auto c = experiments::certify(*agent, cfg, o);
   ASSERT_EQ(c.true_decay.count.size(), 9u);
   EXPECT_EQ(c.true_decay.count[8], o.pairs);
@@ -160,9 +168,8 @@ TEST(Certify, MbpoAndTd3AreCertifiedUnderTheEuclideanMetricAndTakeObservationNoi
 TEST(Certify, MbposClosedLoopJacobianMatchesFiniteDifferences) {
   cdm::test::TempDir tmp;
   const auto dir = train_tiny(tmp.path() / "run", "mbpo");
-  auto cfg = experiments::load_run_config(dir.string());
-  const auto agent = experiments::make_algorithm(cfg.algo, cfg, torch::kCPU);
-  agents::load_checkpoint(*agent, experiments::checkpoint_path(dir.string()));
+  const auto cfg = experiments::load_run_config(dir.string());
+  const auto agent = loaded(dir, cfg);
   const auto view = agent->closed_loop_view();
   const auto x = view.states.slice(0, 0, 4).to(torch::kFloat);
   const auto lin =
@@ -253,9 +260,8 @@ TEST(Eval, RecordKeepsOneEntryPerConditionBesideTheRun) {
 TEST(Certify, LearnedCcmIsCertifiedUnderTheInverseOfItsDualMetric) {
   cdm::test::TempDir tmp;
   const auto dir = train_tiny(tmp.path() / "run", "learned_ccm");
-  auto cfg = experiments::load_run_config(dir.string());
-  const auto agent = experiments::make_algorithm(cfg.algo, cfg, torch::kCPU);
-  agents::load_checkpoint(*agent, experiments::checkpoint_path(dir.string()));
+  const auto cfg = experiments::load_run_config(dir.string());
+  const auto agent = loaded(dir, cfg);
   const auto view = agent->closed_loop_view();
   const auto x = view.states.slice(0, 0, 8);
   const auto& ccm = dynamic_cast<baselines::LearnedCcm&>(*agent);
