@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "experiments/report/format.h"
+
 namespace cdm::experiments::report {
 namespace {
 
@@ -42,12 +44,7 @@ std::string difference(Scale s, double x) {
   return std::fabs(x) < 10 ? fmt::format("{:+.3g}", x) : fmt::format("{:+.1f}", x);
 }
 
-std::string p_text(double p) {
-  if (!std::isfinite(p)) return "—";
-  return p < 0.001 ? fmt::format("{:.1e}", p) : fmt::format("{:.3f}", p);
-}
 
-std::string csv_number(double x) { return std::isfinite(x) ? fmt::format("{}", x) : ""; }
 
 }  // namespace
 
@@ -145,7 +142,7 @@ MeasurementsTable measurements_table(const std::vector<Group>& groups, const std
         : r.scale == Scale::kFraction ? fmt::format("{:.1f}", 100 * c.detectable)
                                       : fmt::format("{:.3g}", c.detectable);
     md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", r.measurement, name(*r.group), s.n, mean, diff,
-                      std::isfinite(c.p) ? fmt::format("{} ({})", p_text(c.p), p_text(r.holm)) : "—", detectable);
+                      std::isfinite(c.p) ? fmt::format("{} ({})", fmt_p(c.p), fmt_p(r.holm)) : "—", detectable);
     const auto quoted = [](const std::string& t) {
       std::string q = "\"";
       for (char ch : t) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);

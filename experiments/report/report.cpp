@@ -15,8 +15,11 @@
 #include "cdm/core/atomic_file.h"
 #include "cdm/core/config.h"
 #include "cdm/core/error.h"
+#include "experiments/report/format.h"
 #include "experiments/report/measurements.h"
+#include "experiments/report/model_noise.h"
 #include "experiments/report/plots.h"
+#include "experiments/report/settings.h"
 #include "experiments/report/scores.h"
 #include "experiments/run.h"
 
@@ -25,7 +28,6 @@ namespace fs = std::filesystem;
 namespace cdm::experiments::report {
 namespace {
 
-using KeyValues = std::vector<std::pair<std::string, std::string>>;
 
 // The MP4 files under a run's videos/ directory, absolute, ordered by name with the numbers in
 // them compared as numbers (rl-video-step-400 before rl-video-step-1200).
@@ -53,33 +55,6 @@ std::vector<fs::path> run_videos(const std::string& run_dir) {
   return out;
 }
 
-// Every setting of a run but those that do not change what is learnt: seed, device, threads, log.*,
-// eval.video_every.
-KeyValues setting_values(agents::RunConfig c) {
-  KeyValues out;
-  for (auto& kv : config::values(c)) {
-    if (kv.first == "seed" || kv.first == "device" || kv.first == "threads" || kv.first.rfind("log.", 0) == 0 ||
-        kv.first == "eval.video_every") {
-      continue;
-    }
-    out.push_back(std::move(kv));
-  }
-  return out;
-}
-
-std::string joined(const KeyValues& kv) {
-  std::string s;
-  for (const auto& x : kv) s += x.first + "=" + x.second + "\n";
-  return s;
-}
-
-std::string value_of(const KeyValues& kv, const std::string& key) {
-  for (const auto& x : kv) {
-    if (x.first == key) return x.second;
-  }
-  return "";
-}
-
 std::vector<double> finals(const Group& g) {
   std::vector<double> v;
   for (const auto* r : g.runs) {
@@ -101,14 +76,6 @@ Summary summary_or_nan(const std::vector<double>& x) {
   return summarize(x);
 }
 
-// Final returns by seed (runs with a finite final return).
-std::map<uint64_t, double> finals_by_seed(const Group& g) {
-  std::map<uint64_t, double> out;
-  for (const auto* r : g.runs) {
-    if (std::isfinite(r->final_return)) out[r->config.seed] = r->final_return;
-  }
-  return out;
-}
 
 // Env steps of the first evaluation at or above `target` (NaN: none).
 double steps_to(const RunData& r, double target);
@@ -218,11 +185,6 @@ std::string fmt_num(double x, int digits = 1) {
 
 // Digits for returns of this size: one decimal, two below 10.
 int digits_for(double scale) { return std::fabs(scale) < 10 ? 2 : 1; }
-
-std::string fmt_p(double p) {
-  if (!std::isfinite(p)) return "—";
-  return p < 0.001 ? fmt::format("{:.1e}", p) : fmt::format("{:.3f}", p);
-}
 
 std::string fmt_duration(double s) {
   if (!std::isfinite(s)) return "—";
@@ -343,6 +305,14 @@ std::vector<Panel> run_panels(const RunData& r) {
 }
 
 }  // namespace
+
+std::map<uint64_t, double> finals_by_seed(const Group& g) {
+  std::map<uint64_t, double> out;
+  for (const auto* r : g.runs) {
+    if (std::isfinite(r->final_return)) out[r->config.seed] = r->final_return;
+  }
+  return out;
+}
 
 Report build_report(const ReportOptions& o) {
   Report rep;
@@ -614,7 +584,7 @@ Report write_report(const ReportOptions& o) {
     const std::string& label = it == label_of_figure_name.end() ? name : it->second;
     return label == o.reference || label.rfind(o.reference + " ", 0) == 0;
   };
-  std::string measurements_csv;
+  std::string measurements_csv, model_noise_csv;
   int stale = 0;
   for (const auto& r : rep.runs) stale += r.stale_measurements;
   for (const auto& es : rep.envs) {
@@ -772,6 +742,11 @@ Report write_report(const ReportOptions& o) {
           "last evaluation; paired t-test, Holm–Bonferroni over this table's comparisons; detectable Δ: the difference "
           "the paired test would find with 80 % power at α = 0.05.\n\n",
           o.reference);
+    }
+    if (const auto m = model_noise_table(rep.groups, es.env, es.random, o.reference, figure_name);
+        !m.markdown.empty()) {
+      md += fmt::format("### Model noise on {}\n\n", es.env) + m.markdown;
+      model_noise_csv += m.csv_rows;
     }
     if (const auto m = measurements_table(rep.groups, es.env, o.reference, figure_name); !m.markdown.empty()) {
       md += fmt::format("### Certificates and recorded evaluations on {}\n\n", es.env) + m.markdown;
@@ -966,6 +941,9 @@ Report write_report(const ReportOptions& o) {
   rep.markdown = md;
   write_text_atomic((fs::path(o.out_dir) / "report.md").string(), md);
   write_text_atomic((fs::path(o.out_dir) / "groups.csv").string(), csv);
+  if (!model_noise_csv.empty()) {
+    write_text_atomic((fs::path(o.out_dir) / "model_noise.csv").string(), kModelNoiseCsvHeader + model_noise_csv);
+  }
   if (!measurements_csv.empty()) {
     write_text_atomic((fs::path(o.out_dir) / "measurements.csv").string(), kMeasurementsCsvHeader + measurements_csv);
   }

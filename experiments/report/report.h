@@ -18,6 +18,7 @@
 // β_stab and the contraction-energy ratio (run.png).
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,9 @@ struct Report {
   std::string markdown;
   std::vector<std::string> figures;  // PNG paths written
 };
+
+// A group's final returns by seed (the runs with a finite final return).
+std::map<uint64_t, double> finals_by_seed(const Group& g);
 
 // Reads the runs and computes every table; writes nothing.
 Report build_report(const ReportOptions& options);
