@@ -11,6 +11,7 @@
 
 #include "cdm/core/config.h"
 #include "experiments/algorithms.h"
+#include "experiments/report/report.h"
 
 namespace cdm::test {
 
@@ -33,6 +34,19 @@ inline void write_run(const std::filesystem::path& dir, const std::string& algo,
  "build": {{"commit": "0123abc", "modified": true, "build_type": "Release"}},
  "runtime": {{"blas_kernel": "Zen", "gemm": "onednn", "cpu": "Test CPU", "vector_path": "avx2"}}}})",
       returns.back());
+}
+
+// Report options for tests: the runs under `runs`, no figures, few bootstrap resamples and
+// random-policy episodes; `out_dir` as given ("" for build_report alone).
+inline experiments::report::ReportOptions quick_report_options(const std::filesystem::path& runs,
+                                                               const std::filesystem::path& out_dir = {}) {
+  experiments::report::ReportOptions o;
+  o.runs = {runs.string()};
+  o.out_dir = out_dir.string();
+  o.plots = false;
+  o.bootstrap_reps = 50;
+  o.random_episodes = 2;
+  return o;
 }
 
 }  // namespace cdm::test

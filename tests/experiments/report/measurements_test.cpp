@@ -81,13 +81,7 @@ TEST(Measurements, CertificatesAndEvaluationsAreComparedSeedBySeed) {
   write_certificate(stale, 2000, 0.0, 1000);
   record(stale, 0, -50, 2000);
 
-  ReportOptions o;
-  o.runs = {runs.string()};
-  o.out_dir = (tmp.path() / "report").string();
-  o.plots = false;
-  o.bootstrap_reps = 50;
-  o.random_episodes = 2;
-  const auto rep = write_report(o);
+  const auto rep = write_report(cdm::test::quick_report_options(runs, tmp.path() / "report"));
   const auto& md = rep.markdown;
   EXPECT_THAT(md, HasSubstr("### Certificates and recorded evaluations on cartpole_continuous"));
   EXPECT_THAT(md, HasSubstr("2 measurements of another checkpoint than a run's last evaluation"));
@@ -138,13 +132,7 @@ TEST(Measurements, AReportWithoutThemHasNoTable) {
   cdm::test::TempDir tmp;
   cdm::test::write_run(tmp.path() / "a", "cdm", "pendulum", 0, {-900, -300});
   cdm::test::write_run(tmp.path() / "b", "cdm", "pendulum", 1, {-900, -400});
-  ReportOptions o;
-  o.runs = {tmp.path().string()};
-  o.out_dir = (tmp.path() / "report").string();
-  o.plots = false;
-  o.bootstrap_reps = 50;
-  o.random_episodes = 2;
-  const auto rep = write_report(o);
+  const auto rep = write_report(cdm::test::quick_report_options(tmp.path(), tmp.path() / "report"));
   EXPECT_THAT(rep.markdown, Not(HasSubstr("Certificates and recorded evaluations")));
   EXPECT_FALSE(fs::exists(tmp.path() / "report" / "measurements.csv"));
 }

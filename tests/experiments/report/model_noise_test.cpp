@@ -36,15 +36,7 @@ void write_noisy_run(const fs::path& dir, const std::string& algo, uint64_t seed
   }
 }
 
-ReportOptions options(const fs::path& tmp) {
-  ReportOptions o;
-  o.runs = {(tmp / "runs").string()};
-  o.out_dir = (tmp / "report").string();
-  o.plots = false;
-  o.bootstrap_reps = 50;
-  o.random_episodes = 2;
-  return o;
-}
+ReportOptions options(const fs::path& tmp) { return cdm::test::quick_report_options(tmp / "runs", tmp / "report"); }
 
 }  // namespace
 

@@ -31,14 +31,7 @@ using cdm::test::write_run;
 
 namespace {
 
-ReportOptions options(const fs::path& runs) {
-  ReportOptions o;
-  o.runs = {runs.string()};
-  o.plots = false;
-  o.bootstrap_reps = 50;
-  o.random_episodes = 2;
-  return o;
-}
+ReportOptions options(const fs::path& runs) { return cdm::test::quick_report_options(runs); }
 
 const Group& group(const Report& r, const std::string& env, const std::string& label) {
   for (const auto& g : r.groups) {
