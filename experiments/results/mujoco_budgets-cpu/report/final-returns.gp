@@ -9,7 +9,7 @@ unset key
 set yrange [*:*]
 set title 'half_cheetah: final return (mean, 95 % CI)'
 set ylabel 'final return'
-set xrange [-0.7:1.7]
+set xrange [-0.7:5.7]
 plot 'final-returns.dat' index 0 using 1:2:3:4:xtic(5) with yerrorbars lc 1 lw 2 pt 7 ps 1.5
 set title 'reacher: final return (mean, 95 % CI)'
 set ylabel 'final return'
