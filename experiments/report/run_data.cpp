@@ -38,18 +38,9 @@ std::optional<double> last_of(const nlohmann::json& j, const nlohmann::json::jso
   return v.get<double>();
 }
 
-// certificate.json's headline values (experiments/certify.h), when it certifies the checkpoint at
-// `env_steps`.
-void read_certificate(const fs::path& dir, RunData& r) {
-  const auto path = dir / "certificate.json";
-  std::ifstream in(path);
-  if (!in) return;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("'{}' is not valid JSON: {}", path.string(), e.what()));
-  }
+// The headline values of a parsed certificate.json (see read_certificate).
+void read_certificate_values(const nlohmann::json& j, RunData& r) {
+  if (!j.is_object()) throw InputError("not a JSON object");
   if (j.value("env_steps", int64_t{-1}) != r.env_steps) {
     ++r.stale_measurements;
     return;
@@ -70,6 +61,21 @@ void read_certificate(const fs::path& dir, RunData& r) {
   add("true env fitted rate lambda", number_at(j, P("/decay/true_env_fit/lambda")), Scale::kPlain);
   add("basin, reset width x1", number_at(j, P("/basin/reset_width_x1/fraction")), Scale::kFraction);
   add("basin, reset width x2", number_at(j, P("/basin/reset_width_x2/fraction")), Scale::kFraction);
+}
+
+// certificate.json's headline values (experiments/certify.h), when it certifies the checkpoint at
+// `env_steps`.
+void read_certificate(const fs::path& dir, RunData& r) {
+  const auto path = dir / "certificate.json";
+  std::ifstream in(path);
+  if (!in) return;
+  try {
+    read_certificate_values(nlohmann::json::parse(in), r);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("'{}' is not a certificate of `cdm certify`: {}", path.string(), e.what()));
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("'{}' is not a certificate of `cdm certify`: {}", path.string(), e.what()));
+  }
 }
 
 // evaluations.json's returns of the checkpoint at `env_steps`, and for each noisy condition with a

@@ -12,6 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "cdm/core/error.h"
 #include "experiments/evaluation_record.h"
 #include "experiments/report/report.h"
 #include "experiments/report/statistics.h"
@@ -135,4 +136,20 @@ TEST(Measurements, AReportWithoutThemHasNoTable) {
   const auto rep = write_report(cdm::test::quick_report_options(tmp.path(), tmp.path() / "report"));
   EXPECT_THAT(rep.markdown, Not(HasSubstr("Certificates and recorded evaluations")));
   EXPECT_FALSE(fs::exists(tmp.path() / "report" / "measurements.csv"));
+}
+
+TEST(Measurements, AMalformedCertificateIsAnErrorNamingIt) {
+  for (const std::string text : {"[1, 2]", R"({"env_steps": "many"})",
+                                 R"({"env_steps": 2000, "options": {"horizon": "x"}})", "{not json"}) {
+    cdm::test::TempDir tmp;
+    const auto dir = tmp.path() / "cdm-s0";
+    cdm::test::write_run(dir, "cdm", "pendulum", 0, {-900, -300});
+    std::ofstream(dir / "certificate.json") << text;
+    try {
+      build_report(cdm::test::quick_report_options(tmp.path()));
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const cdm::InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr((dir / "certificate.json").string())) << text;
+    }
+  }
 }
