@@ -40,6 +40,10 @@ void add_report_command(CLI::App& app, Action& action) {
   cmd->add_option("--seed", o->seed, "Seed of the bootstrap");
   cmd->add_option("--random-episodes", o->random_episodes, "Episodes of the random policy that scores 0")
       ->check(CLI::Range(1, 10000));
+  cmd->add_option("--wall-time-at", o->wall_time_steps,
+                  "Add a table of each method's wall time at this many env steps per environment, runs that "
+                  "stopped earlier extrapolated at their last 1,000 steps' rate (Tables 3 and 9)")
+      ->check(CLI::Range(int64_t{1}, int64_t{1000000000000}));
   cmd->add_flag("!--no-plots", o->plots, "Write the tables only (no gnuplot)");
   cmd->callback([o, &action] { action = [o](std::ostream& out) { return run_report(*o, out); }; });
 }

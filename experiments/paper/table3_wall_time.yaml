@@ -15,6 +15,12 @@
 #   sac   about 3, 3, 10, 2, 3
 #   mbpo  about 5, 5, 6, 13 (BM_MbpoIteration/half_cheetah: 190 s per 250 steps), 8
 # = about 145 core-minutes, 75 minutes with two runs at a time (Reacher's CDM run is the longest, ~50 min).
+# Measured on 2026-12-22 (AMD EPYC Zen 5, two runs at a time): SAC's 500k steps take about 28 min on
+# Pendulum and CartPole, not 3, one update per env step at about 3.3 ms. A SAC step costs the same
+# all through a run (one update of a fixed batch, evaluations at a fixed cadence), so on the three
+# MuJoCo environments SAC runs 50,000 steps and `cdm report --wall-time-at 500000` extrapolates it
+# at its last rows' rate; its full Pendulum and CartPole runs check that extrapolation
+# (experiments/paper/README.md).
 description: "Tables 3/9: wall time of SAC, MBPO and CDM per 500k env steps at the paper presets"
 base:
   preset: paper
@@ -33,3 +39,9 @@ scales:
     when:
       - match: {algo: mbpo}
         set: {steps: 6000}
+      - match: {algo: sac, env.name: reacher}
+        set: {steps: 50000}
+      - match: {algo: sac, env.name: half_cheetah}
+        set: {steps: 50000}
+      - match: {algo: sac, env.name: walker2d}
+        set: {steps: 50000}

@@ -18,6 +18,7 @@
 #include "experiments/report/format.h"
 #include "experiments/report/measurements.h"
 #include "experiments/report/model_noise.h"
+#include "experiments/report/wall_time.h"
 #include "experiments/report/plots.h"
 #include "experiments/report/settings.h"
 #include "experiments/report/scores.h"
@@ -185,13 +186,6 @@ std::string fmt_num(double x, int digits = 1) {
 
 // Digits for returns of this size: one decimal, two below 10.
 int digits_for(double scale) { return std::fabs(scale) < 10 ? 2 : 1; }
-
-std::string fmt_duration(double s) {
-  if (!std::isfinite(s)) return "—";
-  if (s < 120) return fmt::format("{:.0f} s", s);
-  if (s < 7200) return fmt::format("{:.1f} min", s / 60);
-  return fmt::format("{:.2f} h", s / 3600);
-}
 
 std::string fmt_steps(double s) {
   if (!std::isfinite(s)) return "—";
@@ -913,6 +907,16 @@ Report write_report(const ReportOptions& o) {
     }
   }
 
+  std::string wall_time_csv;
+  if (o.wall_time_steps > 0) {
+    const auto w = wall_time_table(rep.groups, o.wall_time_steps, o.reference, figure_name);
+    if (!w.markdown.empty()) {
+      md += fmt::format("## Wall time at {} env steps\n\n", fmt_steps(static_cast<double>(o.wall_time_steps))) +
+            w.markdown;
+      wall_time_csv = w.csv_rows;
+    }
+  }
+
   // Where the runs came from.
   std::map<std::string, int> builds;
   for (const auto& r : rep.runs) {
@@ -943,6 +947,9 @@ Report write_report(const ReportOptions& o) {
   write_text_atomic((fs::path(o.out_dir) / "groups.csv").string(), csv);
   if (!model_noise_csv.empty()) {
     write_text_atomic((fs::path(o.out_dir) / "model_noise.csv").string(), kModelNoiseCsvHeader + model_noise_csv);
+  }
+  if (!wall_time_csv.empty()) {
+    write_text_atomic((fs::path(o.out_dir) / "wall_time.csv").string(), kWallTimeCsvHeader + wall_time_csv);
   }
   if (!measurements_csv.empty()) {
     write_text_atomic((fs::path(o.out_dir) / "measurements.csv").string(), kMeasurementsCsvHeader + measurements_csv);

@@ -12,6 +12,7 @@
 //                        stratified-bootstrap intervals, probability of improvement, performance
 //                        profiles) and the figures
 //   OUT/groups.csv       the per-environment table as numbers
+//   OUT/wall_time.csv    with --wall-time-at N: each method's wall time at N env steps (wall_time.h)
 //   OUT/*.png            learning curves, final returns with their intervals, stability, performance profiles
 //                        (gnuplot; each with its .dat and .gp beside it)
 // A single run gets its own figure instead: evaluation return with its std band, the losses,
@@ -36,6 +37,9 @@ struct ReportOptions {
   bool plots = true;
   std::string gnuplot = "gnuplot";
   int random_episodes = 20;       // episodes of the random policy that scores 0
+  // > 0: a table of each method's wall time at this many env steps per environment, with the
+  // reference's over each other method's (wall_time.h; Tables 3 and 9) and OUT/wall_time.csv.
+  int64_t wall_time_steps = 0;
 };
 
 // One method on one environment.
