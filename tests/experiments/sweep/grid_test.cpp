@@ -1,5 +1,10 @@
 #include "experiments/sweep/grid.h"
 
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -117,17 +122,34 @@ TEST(Grid, MistakesAreErrorsNamingThem) {
               HasSubstr("cannot read grid file '/nonexistent/grid.yaml'"));
 }
 
-TEST(Grid, EveryPaperGridExpandsAtBothScales) {
+TEST(Grid, EveryPaperGridExpandsAtEachOfItsScales) {
   const std::string dir = std::string(CDM_SOURCE_DIR) + "/experiments/paper/";
-  for (const char* f : {"table3_wall_time", "table4_final", "table5_sample_efficiency", "table6_ablations",
-                        "table7_metric_architecture", "table8_learned_ccm", "sec76_model_noise", "sec77_basin",
-                        "sec710_sensitivity"}) {
-    for (const char* scale : {"", "cpu"}) {
-      const auto g = cdm::experiments::sweep::load_grid(dir + f + ".yaml", scale);
+  // The grids that fit a two-core machine only at a `cpu` scale; the others run at the top level.
+  const std::vector<std::string> with_cpu_scale{
+      "cartpole_stability", "mujoco_budgets",     "table3_wall_time", "table4_final", "table5_sample_efficiency",
+      "table6_ablations",   "table7_metric_architecture", "table8_learned_ccm", "sec76_model_noise", "sec77_basin",
+      "sec710_sensitivity"};
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".yaml") continue;
+    ++files;
+    const std::string f = e.path().stem().string();
+    const bool cpu = std::find(with_cpu_scale.begin(), with_cpu_scale.end(), f) != with_cpu_scale.end();
+    for (const std::string scale : {"", "cpu"}) {
+      if (scale == "cpu" && !cpu) {
+        EXPECT_THAT(cdm::test::error_of([&] { cdm::experiments::sweep::load_grid(e.path().string(), scale); }),
+                    HasSubstr("no scale 'cpu'"))
+            << f;
+        continue;
+      }
+      const auto g = cdm::experiments::sweep::load_grid(e.path().string(), scale);
       EXPECT_FALSE(g.runs.empty()) << f << " " << scale;
       EXPECT_FALSE(g.description.empty()) << f;
     }
   }
+  EXPECT_EQ(files, with_cpu_scale.size() + 1);  // and cdm_paper_protocol, at the paper scale only
+  const auto protocol = cdm::experiments::sweep::load_grid(dir + "cdm_paper_protocol.yaml");
+  EXPECT_EQ(protocol.runs.size(), 2u * 5u * 5u);
   const auto main = cdm::experiments::sweep::load_grid(dir + "table4_final.yaml", "cpu");
   EXPECT_EQ(main.runs.size(), 9u * 5u * 3u);
 }
