@@ -4,10 +4,10 @@
 // environment and as a geometric mean over the environments with a t-interval.
 //
 // A run's wall time at N env steps is read from its metrics rows (env_steps, wall_s), interpolated
-// linearly between the rows on either side of N. A run that stopped before N is extrapolated at the
-// rate of its last kWallRateWindow env steps: wall(last) + rate · (N − last). Where the cost of a
-// step grows with the data (MBPO's model fits and replay buffer do), that extrapolation is a lower
-// bound; the table marks such cells.
+// linearly between the rows on either side of N (below the first row, from 0 s at 0 steps). A run
+// that stopped before N is extrapolated at the rate of its last kWallRateWindow env steps:
+// wall(last) + rate · (N − last). Where the cost of a step grows with the data (MBPO's model fits
+// and replay buffer do), that extrapolation is a lower bound; the table marks such cells.
 
 #include <cstdint>
 #include <functional>
