@@ -12,7 +12,8 @@
 #   learned_ccm  7.5 / 2.5 / 9.2 / 13.0
 #   sac          3.8 / 0.8 / 2.0 / 3.0
 # = 63 per seed, 190 core-minutes: about 95 minutes with two runs at a time, then `cdm certify`
-# (a few minutes per run, not measured here).
+# (a few minutes per run). Measured on 2026-12-24 (AMD EPYC Zen 5): 37 minutes with two runs at a time,
+# then 2-185 s of `cdm certify` per run (docs/results.md, Section 7.7).
 description: "Section 7.7: training runs whose basin of attraction `cdm certify` measures (CDM, learned CCM, SAC)"
 base:
   preset: paper
