@@ -4,7 +4,8 @@
 # every next state the model simulates (model rollouts, planning), std_i being that dimension's standard
 # deviation in the replay buffer: s = 0.1 is 10 % of each dimension's spread. Noise 0 is the clean
 # reference. The paper does not name the environment; Table 8's resilience column (78 %) is Pendulum's.
-# Retained = (R_noise - R_random) / (R_clean - R_random), R_random = -1215.1 on Pendulum (docs/results.md).
+# Retained = (R_noise - R_random) / (R_clean - R_random), R_random the random policy's
+# mean return as `cdm report` measures it (20 uniform-random episodes from a fixed seed: -1281.7 on Pendulum).
 #
 # Paper scale: 2 algorithms x 4 noise levels x 5 seeds = 40 runs.
 # Scale `cpu`: 10,000 env steps (MBPO's measured Pendulum budget; 15,000 would make the grid about

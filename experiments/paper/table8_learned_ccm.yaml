@@ -2,7 +2,8 @@
 # at model noise sigma = 0.1 (performance retained when trained with `model.noise: 0.1`, 10 % of each
 # state dimension's standard deviation added to every simulated next state, Section 7.6's
 # injection), and computation time (relative to MBPO in Table 7, so MBPO runs beside them).
-# Retained = (R_noise - R_random) / (R_clean - R_random), R_random = -1215.1 on Pendulum (docs/results.md).
+# Retained = (R_noise - R_random) / (R_clean - R_random), R_random the random policy's
+# mean return as `cdm report` measures it (20 uniform-random episodes from a fixed seed: -1281.7 on Pendulum).
 #
 # Paper scale: 5 variants x 5 seeds = 25 runs.
 # Scale `cpu`: 15,000 env steps (the measured budget of both on Pendulum in docs/results.md), 3 seeds, 15 runs.
