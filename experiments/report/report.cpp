@@ -578,6 +578,35 @@ Report write_report(const ReportOptions& o) {
     const std::string& label = it == label_of_figure_name.end() ? name : it->second;
     return label == o.reference || label.rfind(o.reference + " ", 0) == 0;
   };
+  // Series in panels of at most five: the featured ones in every panel, on top, the others the
+  // rest of five at a time. Where more than five are featured (a grid of the reference's variants),
+  // only the reference itself is repeated and its variants take turns, four at a time.
+  const auto small_multiples = [&](const std::vector<Series>& series) {
+    std::vector<Series> top, rest;
+    for (const auto& c : series) (featured(c.title) ? top : rest).push_back(c);
+    if (top.size() > 5) {
+      std::vector<Series> reference;
+      for (auto it = top.rbegin(); it != top.rend(); ++it) {
+        const auto at = label_of_figure_name.find(it->title);
+        const std::string& label = at == label_of_figure_name.end() ? it->title : at->second;
+        if (label == o.reference) {
+          reference.push_back(*it);
+        } else {
+          rest.insert(rest.begin(), *it);
+        }
+      }
+      top = reference;
+    }
+    std::vector<std::vector<Series>> chunks;
+    const size_t per = top.size() >= 5 ? 1 : 5 - top.size();
+    for (size_t i = 0; i < std::max<size_t>(rest.size(), 1); i += per) {
+      std::vector<Series> chunk(rest.begin() + static_cast<std::ptrdiff_t>(std::min(rest.size(), i)),
+                                rest.begin() + static_cast<std::ptrdiff_t>(std::min(rest.size(), i + per)));
+      chunk.insert(chunk.end(), top.begin(), top.end());
+      chunks.push_back(chunk);
+    }
+    return chunks;
+  };
   std::string measurements_csv, model_noise_csv;
   int stale = 0;
   for (const auto& r : rep.runs) stale += r.stale_measurements;
@@ -749,10 +778,7 @@ Report write_report(const ReportOptions& o) {
     bar_titles.push_back(es.env + ": final return (mean, 95 % CI)");
     bars.push_back(env_bars);
     if (o.plots) {
-      // Small multiples of at most five methods: the reference and its variants in every panel (on
-      // top), the others three at a time.
-      std::vector<Series> top, rest;
-      for (auto& c : curves) (featured(c.title) ? top : rest).push_back(c);
+      // Small multiples of at most five methods, the reference and its ablation in every panel.
       std::vector<Guide> guides;
       if (std::isfinite(es.random)) guides.push_back({fmt::format("random policy ({})", fmt_num(es.random, d)), es.random});
       int64_t budget = 0;
@@ -771,13 +797,9 @@ Report write_report(const ReportOptions& o) {
         }
       }
       std::vector<Panel> panels;
-      const size_t per = top.size() >= 5 ? 1 : 5 - top.size();
-      for (size_t i = 0; i < std::max<size_t>(rest.size(), 1); i += per) {
-        Panel panel{es.env + ": evaluation return (mean over seeds, 95 % CI band)", "env steps", "return", {}, false,
-                    guides};
-        for (size_t j = i; j < std::min(rest.size(), i + per); ++j) panel.series.push_back(rest[j]);
-        for (const auto& t : top) panel.series.push_back(t);
-        panels.push_back(panel);
+      for (auto& chunk : small_multiples(curves)) {
+        panels.push_back({es.env + ": evaluation return (mean over seeds, 95 % CI band)", "env steps", "return",
+                          std::move(chunk), false, guides});
       }
       const auto f = figure("curves-" + es.env);
       draw_lines(f, panels, std::min<int>(2, static_cast<int>(panels.size())));
@@ -785,14 +807,21 @@ Report write_report(const ReportOptions& o) {
       md += fmt::format("![learning curves on {}]({})\n\n", es.env, png_name("curves-" + es.env));
       if (!beta.empty() || !ratio.empty()) {
         const auto s = figure("stability-" + es.env);
+        // A row per small multiple: beta_stab beside the energy ratio.
         std::vector<Panel> panels2;
-        if (!beta.empty()) panels2.push_back({es.env + ": stability weight beta_stab", "env steps", "beta_stab", beta, false, {}});
-        if (!ratio.empty()) {
-          Panel r{es.env + ": contraction-energy ratio E_{t+1}/E_t", "env steps", "energy ratio", ratio, false, {}};
-          if (std::isfinite(alpha)) r.guides.push_back({fmt::format("alpha^2 = {:.4g}", alpha * alpha), alpha * alpha});
-          panels2.push_back(r);
+        const auto beta_chunks = beta.empty() ? std::vector<std::vector<Series>>{} : small_multiples(beta);
+        const auto ratio_chunks = ratio.empty() ? std::vector<std::vector<Series>>{} : small_multiples(ratio);
+        for (size_t i = 0; i < std::max(beta_chunks.size(), ratio_chunks.size()); ++i) {
+          if (i < beta_chunks.size()) {
+            panels2.push_back({es.env + ": stability weight beta_stab", "env steps", "beta_stab", beta_chunks[i], false, {}});
+          }
+          if (i < ratio_chunks.size()) {
+            Panel r{es.env + ": contraction-energy ratio E_{t+1}/E_t", "env steps", "energy ratio", ratio_chunks[i], false, {}};
+            if (std::isfinite(alpha)) r.guides.push_back({fmt::format("alpha^2 = {:.4g}", alpha * alpha), alpha * alpha});
+            panels2.push_back(r);
+          }
         }
-        draw_lines(s, panels2, 2);
+        draw_lines(s, panels2, beta_chunks.empty() || ratio_chunks.empty() ? std::min<int>(2, static_cast<int>(panels2.size())) : 2);
         rep.figures.push_back(s.path);
         md += fmt::format("![stability on {}]({})\n\n", es.env, png_name("stability-" + es.env));
       }

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -165,6 +166,35 @@ TEST(Report, AGroupOfManySettingsIsNamedInTheFiguresByItsRunsVariant) {
   EXPECT_THAT(gp, HasSubstr("title 'cdm_literal'"));
   EXPECT_THAT(gp, HasSubstr("title 'cdm'"));
   EXPECT_THAT(gp, ::testing::Not(HasSubstr("title 'cdm contraction.loss_form")));
+}
+
+TEST(Report, ManyVariantsOfTheReferenceAreDrawnAsSmallMultiplesOfAtMostFive) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed";
+  cdm::test::TempDir tmp;
+  write_run(tmp.path() / "runs" / "pendulum-cdm-s0", "cdm", "pendulum", 0, {-1400, -600, -170});
+  for (const char* alpha : {"0.9", "0.93", "0.97", "0.98", "0.99"}) {
+    const auto dir = tmp.path() / "runs" / fmt::format("pendulum-alpha_{}-s0", alpha);
+    write_run(dir, "cdm", "pendulum", 0, {-1400, -650, -171});
+    auto c = load_run_config(dir.string());
+    cdm::config::apply_override(c, fmt::format("contraction.alpha={}", alpha));
+    std::ofstream(dir / "config.yaml") << cdm::config::to_yaml(c);
+  }
+  auto o = options(tmp.path() / "runs");
+  o.plots = true;
+  o.out_dir = (tmp.path() / "report").string();
+  write_report(o);
+  // Six groups, all of them cdm's: two panels, the reference in each, at most five lines in each.
+  std::istringstream gp(cdm::test::read_file(tmp.path() / "report" / "curves-pendulum.gp"));
+  int panels = 0;
+  for (std::string line; std::getline(gp, line);) {
+    if (line.rfind("plot ", 0) != 0) continue;
+    ++panels;
+    size_t methods = 0;  // a method's line is 2 wide, a guide's 1.5
+    for (size_t at = line.find(" lw 2 "); at != std::string::npos; at = line.find(" lw 2 ", at + 1)) ++methods;
+    EXPECT_LE(methods, 5u) << line;
+    EXPECT_THAT(line, HasSubstr("title 'cdm'"));
+  }
+  EXPECT_EQ(panels, 2);
 }
 
 TEST(Report, RunsWithoutAFirstEvaluationAreLeftOutAndCounted) {
