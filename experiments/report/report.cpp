@@ -573,9 +573,12 @@ Report write_report(const ReportOptions& o) {
   // The reference and its variants (`cdm ...`): drawn in every panel, on top. Figures name a group
   // by figure_name(); this map leads back to its label.
   std::map<std::string, std::string> label_of_figure_name;
-  const auto featured = [&](const std::string& name) {
+  const auto label_of = [&](const std::string& name) -> const std::string& {
     const auto it = label_of_figure_name.find(name);
-    const std::string& label = it == label_of_figure_name.end() ? name : it->second;
+    return it == label_of_figure_name.end() ? name : it->second;
+  };
+  const auto featured = [&](const std::string& name) {
+    const std::string& label = label_of(name);
     return label == o.reference || label.rfind(o.reference + " ", 0) == 0;
   };
   // Series in panels of at most five: the featured ones in every panel, on top, the others the
@@ -585,16 +588,9 @@ Report write_report(const ReportOptions& o) {
     std::vector<Series> top, rest;
     for (const auto& c : series) (featured(c.title) ? top : rest).push_back(c);
     if (top.size() > 5) {
-      std::vector<Series> reference;
-      for (auto it = top.rbegin(); it != top.rend(); ++it) {
-        const auto at = label_of_figure_name.find(it->title);
-        const std::string& label = at == label_of_figure_name.end() ? it->title : at->second;
-        if (label == o.reference) {
-          reference.push_back(*it);
-        } else {
-          rest.insert(rest.begin(), *it);
-        }
-      }
+      std::vector<Series> reference, variants;
+      for (const auto& t : top) (label_of(t.title) == o.reference ? reference : variants).push_back(t);
+      rest.insert(rest.begin(), variants.begin(), variants.end());
       top = reference;
     }
     std::vector<std::vector<Series>> chunks;
@@ -778,7 +774,7 @@ Report write_report(const ReportOptions& o) {
     bar_titles.push_back(es.env + ": final return (mean, 95 % CI)");
     bars.push_back(env_bars);
     if (o.plots) {
-      // Small multiples of at most five methods, the reference and its ablation in every panel.
+      // Small multiples of at most five methods (small_multiples above).
       std::vector<Guide> guides;
       if (std::isfinite(es.random)) guides.push_back({fmt::format("random policy ({})", fmt_num(es.random, d)), es.random});
       int64_t budget = 0;
