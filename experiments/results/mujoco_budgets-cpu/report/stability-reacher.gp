@@ -9,7 +9,7 @@ set xlabel 'env steps'
 set ylabel 'beta_stab'
 set key below
 unset logscale y
-set yrange [-0.0088574:0.1195749]
+set yrange [-0.008912816:0.120323016]
 plot 'stability-reacher.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-reacher.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-reacher.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-reacher.dat' index 1 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm_literal', 'stability-reacher.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'stability-reacher.dat' index 2 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm stability.beta_stab_init=0'
 set title 'reacher: contraction-energy ratio E_{t+1}/E_t'
 set xlabel 'env steps'
