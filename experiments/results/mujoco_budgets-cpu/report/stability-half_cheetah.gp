@@ -9,7 +9,7 @@ set xlabel 'env steps'
 set ylabel 'beta_stab'
 set key below
 unset logscale y
-set yrange [-0.00874024:0.11799324]
+set yrange [-0.00863844:0.11661894]
 plot 'stability-half_cheetah.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-half_cheetah.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-half_cheetah.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-half_cheetah.dat' index 1 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm_literal', 'stability-half_cheetah.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'stability-half_cheetah.dat' index 2 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm stability.beta_stab_init=0'
 set title 'half_cheetah: contraction-energy ratio E_{t+1}/E_t'
 set xlabel 'env steps'
