@@ -812,7 +812,10 @@ Report write_report(const ReportOptions& o) {
             panels2.push_back({es.env + ": stability weight beta_stab", "env steps", "beta_stab", beta_chunks[i], false, {}});
           }
           if (i < ratio_chunks.size()) {
-            Panel r{es.env + ": contraction-energy ratio E_{t+1}/E_t", "env steps", "energy ratio", ratio_chunks[i], false, {}};
+            // A log axis: the ratios of one grid span orders of magnitude (an open-loop variant's
+            // hundreds beside a closed loop's ones), and 1 and alpha^2 stay readable beside them.
+            Panel r{es.env + ": contraction-energy ratio E_{t+1}/E_t (log scale)", "env steps", "energy ratio",
+                    ratio_chunks[i], true, {}};
             if (std::isfinite(alpha)) r.guides.push_back({fmt::format("alpha^2 = {:.4g}", alpha * alpha), alpha * alpha});
             panels2.push_back(r);
           }

@@ -1,11 +1,12 @@
 // gnuplot figures: a panel whose series have no finite point (a run's losses during its warm-up)
-// is drawn, not an error.
+// is drawn, not an error; a log axis keeps every band on it.
 
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <regex>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -50,4 +51,53 @@ TEST(Plots, ABandTakesItsSeriesColour) {
   ASSERT_EQ(band_colour.size(), 2u) << script;
   EXPECT_EQ(band_colour, line_colour) << script;
   EXPECT_NE(line_colour["0"], line_colour["1"]);
+}
+
+TEST(Plots, ALogAxisDrawsABandReachingBelowZeroAtItsFloor) {
+  cdm::test::TempDir tmp;
+  // Two series three orders of magnitude apart; the first one's t-band reaches below zero.
+  Panel p{"energy ratio", "env steps", "ratio",
+          {{"closed loop", {1, 2, 3}, {1.5, 1.2, 1.1}, {-3.0, 0.4, 0.9}, {6.0, 2.0, 1.3}},
+           {"open loop", {1, 2, 3}, {120, 200, 250}, {-40, 80, 100}, {280, 320, 400}}},
+          true, {{"alpha^2", 0.9025}}};
+  Figure f;
+  f.path = (tmp.path() / "log.png").string();
+  ASSERT_NO_THROW(draw_lines(f, {p}, 1));
+  EXPECT_GT(fs::file_size(f.path), 1000u);
+  const auto script = cdm::test::read_file(tmp.path() / "log.gp");
+  EXPECT_NE(script.find("set logscale y"), std::string::npos) << script;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(script, m, std::regex(R"(set yrange \[([^:]+):([^\]]+)\])"))) << script;
+  const double floor = std::stod(m[1]), ceiling = std::stod(m[2]);
+  EXPECT_GT(floor, 0.0);
+  EXPECT_LT(floor, 0.9025);  // the guide is on the axis
+  EXPECT_GT(ceiling, 250.0);
+  // Every band end in the data is on the axis: the non-positive ones at its floor.
+  std::istringstream data(cdm::test::read_file(tmp.path() / "log.dat"));
+  int rows = 0;
+  for (std::string line; std::getline(data, line);) {
+    std::istringstream in(line);
+    double x, y, low, high;
+    if (!(in >> x >> y >> low >> high)) continue;
+    ++rows;
+    EXPECT_GE(low, floor * (1 - 1e-6)) << line;
+    EXPECT_LE(low, y) << line;
+  }
+  EXPECT_EQ(rows, 6);
+}
+
+TEST(Plots, ALogAxisSpanningLessThanADecadeHasLabelsAndTheNextPanelItsOwn) {
+  cdm::test::TempDir tmp;
+  Panel log_panel{"energy ratio", "env steps", "ratio", {{"cdm", {1, 2, 3}, {0.9, 0.6, 0.3}, {}, {}}}, true, {}};
+  Panel linear{"return", "env steps", "return", {{"cdm", {1, 2, 3}, {10, 20, 30}, {}, {}}}, false, {}};
+  Figure f;
+  f.path = (tmp.path() / "tics.png").string();
+  ASSERT_NO_THROW(draw_lines(f, {log_panel, linear}, 2));
+  const auto script = cdm::test::read_file(tmp.path() / "tics.gp");
+  // 0.3 to 0.9 (the axis a little wider) holds one decade mark; the labels are 1, 2, 3 and 5 of each
+  // decade on the axis.
+  EXPECT_NE(script.find("set ytics (0.3, 0.5, 1)"), std::string::npos) << script;
+  const auto linear_at = script.find("set title 'return'");
+  ASSERT_NE(linear_at, std::string::npos);
+  EXPECT_NE(script.find("set ytics autofreq", linear_at), std::string::npos) << script;
 }
