@@ -87,27 +87,31 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
     // On a log axis the margin is a factor, and a band's non-positive low end (a t-interval wider
     // than its mean) is drawn at the axis' floor: gnuplot has no place for it on a log scale.
     double floor = 0;
+    script += "set ytics autofreq\n";  // a panel's own labels, not those a log panel before it set
     if (std::isfinite(lo) && hi > lo && !panel.log_y) {
       const double margin = 0.08 * (hi - lo);
       script += fmt::format("set yrange [{}:{}]\n", number(lo - margin), number(hi + margin));
     } else if (std::isfinite(lo) && panel.log_y) {
       const double margin = std::pow(std::max(hi / lo, 1.0 + 1e-9), 0.08) * 1.05;
       floor = lo / margin;
-      script += fmt::format("set yrange [{}:{}]\n", number(floor), number(hi * margin));
-      // Labels at 1, 2, 3 and 5 of every decade on the axis: gnuplot labels only the decades, which
-      // leaves an axis spanning less than one with a single label or none.
-      std::string tics;
-      for (int e = static_cast<int>(std::floor(std::log10(floor))); std::pow(10.0, e) <= hi * margin; ++e) {
-        for (double m : {1.0, 2.0, 3.0, 5.0}) {
-          const double t = m * std::pow(10.0, e);
-          if (t >= floor && t <= hi * margin) tics += fmt::format("{}{}", tics.empty() ? "" : ", ", number(t));
+      const double ceiling = hi * margin;
+      script += fmt::format("set yrange [{}:{}]\n", number(floor), number(ceiling));
+      // Labels at 1, 2, 3 and 5 of every decade on an axis of up to three decades: gnuplot labels
+      // only the decades, which leaves an axis spanning less than one with a single label or none.
+      // A wider axis keeps gnuplot's decades.
+      if (std::log10(ceiling / floor) <= 3) {
+        std::string tics;
+        for (int e = static_cast<int>(std::floor(std::log10(floor))); std::pow(10.0, e) <= ceiling; ++e) {
+          for (double m : {1.0, 2.0, 3.0, 5.0}) {
+            const double t = m * std::pow(10.0, e);
+            if (t >= floor && t <= ceiling) tics += fmt::format("{}{}", tics.empty() ? "" : ", ", number(t));
+          }
         }
+        if (!tics.empty()) script += "set ytics (" + tics + ")\n";
       }
-      script += tics.empty() ? "set ytics autofreq\n" : "set ytics (" + tics + ")\n";
     } else {
       script += "set yrange [*:*]\n";
     }
-    if (!panel.log_y) script += "set ytics autofreq\n";
     std::string plot;
     size_t colour = 0;
     for (const auto& s : panel.series) {
@@ -116,7 +120,8 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
       for (size_t i = 0; i < s.x.size(); ++i) {
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
         if (panel.log_y && s.y[i] <= 0) continue;
-        const double low = band && panel.log_y && floor > 0 && !(s.low[i] > floor) ? floor : band ? s.low[i] : 0;
+        double low = band ? s.low[i] : 0;
+        if (band && floor > 0 && !(low > floor)) low = floor;
         data += fmt::format("{} {} {} {}\n", number(s.x[i]), number(s.y[i]), band ? number(low) : "NaN",
                             band ? number(s.high[i]) : "NaN");
         ++points;

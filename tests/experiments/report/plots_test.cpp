@@ -101,3 +101,14 @@ TEST(Plots, ALogAxisSpanningLessThanADecadeHasLabelsAndTheNextPanelItsOwn) {
   ASSERT_NE(linear_at, std::string::npos);
   EXPECT_NE(script.find("set ytics autofreq", linear_at), std::string::npos) << script;
 }
+
+TEST(Plots, ALogAxisOfManyDecadesKeepsOneLabelPerDecade) {
+  cdm::test::TempDir tmp;
+  Panel p{"energy ratio", "env steps", "ratio", {{"cdm", {1, 2, 3}, {0.01, 1, 1e6}, {}, {}}}, true, {}};
+  Figure f;
+  f.path = (tmp.path() / "wide.png").string();
+  ASSERT_NO_THROW(draw_lines(f, {p}, 1));
+  const auto script = cdm::test::read_file(tmp.path() / "wide.gp");
+  EXPECT_EQ(script.find("set ytics ("), std::string::npos) << script;
+  EXPECT_NE(script.find("set ytics autofreq"), std::string::npos) << script;
+}

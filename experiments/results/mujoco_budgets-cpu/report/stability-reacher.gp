@@ -9,14 +9,15 @@ set xlabel 'env steps'
 set ylabel 'beta_stab'
 set key below
 unset logscale y
-set yrange [-0.008912816:0.120323016]
 set ytics autofreq
+set yrange [-0.008912816:0.120323016]
 plot 'stability-reacher.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-reacher.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-reacher.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-reacher.dat' index 1 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm_literal', 'stability-reacher.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'stability-reacher.dat' index 2 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm stability.beta_stab_init=0'
 set title 'reacher: contraction-energy ratio E_{t+1}/E_t (log scale)'
 set xlabel 'env steps'
 set ylabel 'energy ratio'
 set key below
 set logscale y
+set ytics autofreq
 set yrange [0.710118442:12.4782197]
 set ytics (1, 2, 3, 5, 10)
 plot 'stability-reacher.dat' index 3 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-reacher.dat' index 3 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-reacher.dat' index 4 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-reacher.dat' index 4 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm_literal', 'stability-reacher.dat' index 5 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'stability-reacher.dat' index 5 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm stability.beta_stab_init=0', 0.9025 with lines dt 2 lw 1.5 lc rgb '#222222' title 'alpha^2 = 0.9025'

@@ -8,6 +8,6 @@ set xlabel 'env steps'
 set ylabel 'return'
 set key below
 unset logscale y
-set yrange [20.288:213.312]
 set ytics autofreq
+set yrange [20.288:213.312]
 plot 'curves-cartpole_continuous.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-cartpole_continuous.dat' index 0 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'learned_ccm', 'curves-cartpole_continuous.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'curves-cartpole_continuous.dat' index 1 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'sac', 'curves-cartpole_continuous.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-cartpole_continuous.dat' index 2 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 33.6 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (33.6)'

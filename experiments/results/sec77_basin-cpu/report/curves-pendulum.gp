@@ -8,6 +8,6 @@ set xlabel 'env steps'
 set ylabel 'return'
 set key below
 unset logscale y
-set yrange [-1865.37443:-43.1435733]
 set ytics autofreq
+set yrange [-1865.37443:-43.1435733]
 plot 'curves-pendulum.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-pendulum.dat' index 0 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'learned_ccm', 'curves-pendulum.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'curves-pendulum.dat' index 1 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'sac', 'curves-pendulum.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-pendulum.dat' index 2 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', -1281.67691 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (-1281.7)'

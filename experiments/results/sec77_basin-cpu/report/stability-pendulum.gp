@@ -9,14 +9,15 @@ set xlabel 'env steps'
 set ylabel 'beta_stab'
 set key below
 unset logscale y
-set yrange [-0.0103670933:0.13995576]
 set ytics autofreq
+set yrange [-0.0103670933:0.13995576]
 plot 'stability-pendulum.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-pendulum.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm'
 set title 'pendulum: contraction-energy ratio E_{t+1}/E_t (log scale)'
 set xlabel 'env steps'
 set ylabel 'energy ratio'
 set key below
 set logscale y
+set ytics autofreq
 set yrange [0.670651303:1.07376756]
 set ytics (1)
 plot 'stability-pendulum.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-pendulum.dat' index 1 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 0.9025 with lines dt 2 lw 1.5 lc rgb '#222222' title 'alpha^2 = 0.9025'

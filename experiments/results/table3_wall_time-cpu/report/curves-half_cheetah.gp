@@ -8,6 +8,6 @@ set xlabel 'env steps'
 set ylabel 'return'
 set key below
 unset logscale y
-set yrange [-757.081748:5977.98754]
 set ytics autofreq
+set yrange [-757.081748:5977.98754]
 plot 'curves-half_cheetah.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-half_cheetah.dat' index 0 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'mbpo', 'curves-half_cheetah.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'curves-half_cheetah.dat' index 1 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'sac', 'curves-half_cheetah.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-half_cheetah.dat' index 2 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', -292.594211 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (-292.6)', 5513.5 with lines dt 2 lw 1.5 lc rgb '#666666' title 'td3 published at 100.0k steps: 5513.5'

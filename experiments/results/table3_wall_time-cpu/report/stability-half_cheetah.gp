@@ -9,14 +9,15 @@ set xlabel 'env steps'
 set ylabel 'beta_stab'
 set key below
 unset logscale y
-set yrange [0.09334934:0.17532016]
 set ytics autofreq
+set yrange [0.09334934:0.17532016]
 plot 'stability-half_cheetah.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-half_cheetah.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm'
 set title 'half_cheetah: contraction-energy ratio E_{t+1}/E_t (log scale)'
 set xlabel 'env steps'
 set ylabel 'energy ratio'
 set key below
 set logscale y
+set ytics autofreq
 set yrange [0.379895462:12.9013345]
 set ytics (0.5, 1, 2, 3, 5, 10)
 plot 'stability-half_cheetah.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-half_cheetah.dat' index 1 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 0.9025 with lines dt 2 lw 1.5 lc rgb '#222222' title 'alpha^2 = 0.9025'

@@ -9,23 +9,23 @@ set xlabel 'env steps'
 set ylabel 'return'
 set key below
 unset logscale y
-set yrange [-82.534196:615.362829]
 set ytics autofreq
+set yrange [-82.534196:615.362829]
 plot 'curves-walker2d.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'curves-walker2d.dat' index 0 using 1:2 with linespoints pt 7 ps 1.2 lw 2 lc rgb '#2ca02c' dt 1 title 'cpo', 'curves-walker2d.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#d62728' notitle, 'curves-walker2d.dat' index 1 using 1:2 with lines lw 2 lc rgb '#d62728' dt 1 title 'learned_ccm', 'curves-walker2d.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#9467bd' notitle, 'curves-walker2d.dat' index 2 using 1:2 with lines lw 2 lc rgb '#9467bd' dt 1 title 'mbpo', 'curves-walker2d.dat' index 3 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-walker2d.dat' index 3 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'curves-walker2d.dat' index 4 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-walker2d.dat' index 4 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm stability.beta_stab_init=0', 2.97206565 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (3.0)'
 set title 'walker2d: evaluation return (mean over seeds, 95 % CI band)'
 set xlabel 'env steps'
 set ylabel 'return'
 set key below
 unset logscale y
-set yrange [-71.0390733:789.988907]
 set ytics autofreq
+set yrange [-71.0390733:789.988907]
 plot 'curves-walker2d.dat' index 5 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#8c564b' notitle, 'curves-walker2d.dat' index 5 using 1:2 with linespoints pt 7 ps 1.2 lw 2 lc rgb '#8c564b' dt 1 title 'pets', 'curves-walker2d.dat' index 6 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#e377c2' notitle, 'curves-walker2d.dat' index 6 using 1:2 with linespoints pt 7 ps 1.2 lw 2 lc rgb '#e377c2' dt 1 title 'ppo', 'curves-walker2d.dat' index 7 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#7f7f7f' notitle, 'curves-walker2d.dat' index 7 using 1:2 with lines lw 2 lc rgb '#7f7f7f' dt 1 title 'sac', 'curves-walker2d.dat' index 8 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-walker2d.dat' index 8 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'curves-walker2d.dat' index 9 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-walker2d.dat' index 9 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm stability.beta_stab_init=0', 2.97206565 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (3.0)'
 set title 'walker2d: evaluation return (mean over seeds, 95 % CI band)'
 set xlabel 'env steps'
 set ylabel 'return'
 set key below
 unset logscale y
-set yrange [-55.2982733:577.488107]
 set ytics autofreq
+set yrange [-55.2982733:577.488107]
 plot 'curves-walker2d.dat' index 10 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#bcbd22' notitle, 'curves-walker2d.dat' index 10 using 1:2 with lines lw 2 lc rgb '#bcbd22' dt 1 title 'td3', 'curves-walker2d.dat' index 11 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-walker2d.dat' index 11 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'curves-walker2d.dat' index 12 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-walker2d.dat' index 12 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm stability.beta_stab_init=0', 2.97206565 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (3.0)'
 unset multiplot

@@ -8,6 +8,6 @@ set xlabel 'env steps'
 set ylabel 'return'
 set key below
 unset logscale y
-set yrange [-1862.76557:-42.20976]
 set ytics autofreq
+set yrange [-1862.76557:-42.20976]
 plot 'curves-pendulum.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#9467bd' notitle, 'curves-pendulum.dat' index 0 using 1:2 with lines lw 2 lc rgb '#9467bd' dt 1 title 'mbpo', 'curves-pendulum.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-pendulum.dat' index 1 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'curves-pendulum.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-pendulum.dat' index 2 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm metric.hidden=256', 'curves-pendulum.dat' index 3 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'curves-pendulum.dat' index 3 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm metric.hidden=64 metric.layers=1', 'curves-pendulum.dat' index 4 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#d62728' notitle, 'curves-pendulum.dat' index 4 using 1:2 with lines lw 2 lc rgb '#d62728' dt 1 title 'cdm metric.layers=3', -1281.67691 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (-1281.7)'

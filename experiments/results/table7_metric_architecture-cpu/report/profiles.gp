@@ -8,6 +8,6 @@ set xlabel 'tau'
 set ylabel 'fraction of runs'
 set key below
 unset logscale y
-set yrange [-0.08:1.08]
 set ytics autofreq
+set yrange [-0.08:1.08]
 plot 'profiles.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'profiles.dat' index 1 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm metric.hidden=256', 'profiles.dat' index 2 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm metric.hidden=64 metric.layers=1', 'profiles.dat' index 3 using 1:2 with lines lw 2 lc rgb '#d62728' dt 1 title 'cdm metric.layers=3', 'profiles.dat' index 4 using 1:2 with lines lw 2 lc rgb '#9467bd' dt 1 title 'mbpo'

@@ -9,14 +9,15 @@ set xlabel 'env steps'
 set ylabel 'beta_stab'
 set key below
 unset logscale y
-set yrange [-0.0109127733:0.14732244]
 set ytics autofreq
+set yrange [-0.0109127733:0.14732244]
 plot 'stability-pendulum.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-pendulum.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-pendulum.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-pendulum.dat' index 1 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm metric.hidden=256', 'stability-pendulum.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'stability-pendulum.dat' index 2 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm metric.hidden=64 metric.layers=1', 'stability-pendulum.dat' index 3 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#d62728' notitle, 'stability-pendulum.dat' index 3 using 1:2 with lines lw 2 lc rgb '#d62728' dt 1 title 'cdm metric.layers=3'
 set title 'pendulum: contraction-energy ratio E_{t+1}/E_t (log scale)'
 set xlabel 'env steps'
 set ylabel 'energy ratio'
 set key below
 set logscale y
+set ytics autofreq
 set yrange [0.541080794:1.19662567]
 set ytics (1)
 plot 'stability-pendulum.dat' index 4 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-pendulum.dat' index 4 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-pendulum.dat' index 5 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-pendulum.dat' index 5 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm metric.hidden=256', 'stability-pendulum.dat' index 6 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'stability-pendulum.dat' index 6 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm metric.hidden=64 metric.layers=1', 'stability-pendulum.dat' index 7 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#d62728' notitle, 'stability-pendulum.dat' index 7 using 1:2 with lines lw 2 lc rgb '#d62728' dt 1 title 'cdm metric.layers=3', 0.9025 with lines dt 2 lw 1.5 lc rgb '#222222' title 'alpha^2 = 0.9025'
