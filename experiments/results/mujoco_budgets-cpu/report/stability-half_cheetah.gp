@@ -10,7 +10,7 @@ set ylabel 'beta_stab'
 set key below
 unset logscale y
 set ytics autofreq
-set yrange [-0.0087005:0.11745675]
+set yrange [-0.008834128:0.119260728]
 plot 'stability-half_cheetah.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-half_cheetah.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-half_cheetah.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-half_cheetah.dat' index 1 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm_literal', 'stability-half_cheetah.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'stability-half_cheetah.dat' index 2 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm stability.beta_stab_init=0'
 set title 'half_cheetah: contraction-energy ratio E_{t+1}/E_t (log scale)'
 set xlabel 'env steps'
@@ -18,7 +18,7 @@ set ylabel 'energy ratio'
 set key below
 set logscale y
 set ytics autofreq
-set yrange [0.542946673:467.623612]
+set yrange [0.543859993:457.132701]
 set ytics (1, 2, 3, 5, 10, 20, 30, 50, 100, 200, 300)
 plot 'stability-half_cheetah.dat' index 3 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'stability-half_cheetah.dat' index 3 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'stability-half_cheetah.dat' index 4 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'stability-half_cheetah.dat' index 4 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm_literal', 'stability-half_cheetah.dat' index 5 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'stability-half_cheetah.dat' index 5 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'cdm stability.beta_stab_init=0', 0.9025 with lines dt 2 lw 1.5 lc rgb '#222222' title 'alpha^2 = 0.9025'
 unset multiplot
