@@ -32,9 +32,14 @@ std::string number(double x) { return std::isfinite(x) ? fmt::format("{:.9g}", x
 
 std::string header(const Figure& f, int rows, int columns) {
   const int w = columns * 640, h = rows * 420;
-  return fmt::format("set terminal pngcairo size {},{} noenhanced font ',10'\nset output {}\nset grid\n"
+  // Every path is relative to the figure's folder, where gnuplot runs (run_gnuplot), so that the
+  // script redraws the figure wherever the folder is: `gnuplot NAME.gp` inside it.
+  const std::string png = fs::path(f.path).filename().string();
+  return fmt::format("# {}: run in this folder, `gnuplot {}.gp`\n"
+                     "set terminal pngcairo size {},{} noenhanced font ',10'\nset output {}\nset grid\n"
                      "set datafile missing 'NaN'\n{}",
-                     w, h, q(fs::absolute(fs::path(f.path)).string()), rows * columns > 1 ? fmt::format("set multiplot layout {},{}\n", rows, columns) : "");
+                     png, fs::path(f.path).stem().string(), w, h, q(png),
+                     rows * columns > 1 ? fmt::format("set multiplot layout {},{}\n", rows, columns) : "");
 }
 
 void run_gnuplot(const Figure& f, const std::string& script, const std::string& data) {
@@ -45,7 +50,13 @@ void run_gnuplot(const Figure& f, const std::string& script, const std::string& 
   std::error_code ec;
   fs::remove(f.path, ec);  // a figure of an earlier report is not this one
   std::string out;
-  const int code = run_shell(shell_quote(f.gnuplot) + " " + shell_quote(base.string() + ".gp"), out);
+  const fs::path folder = fs::absolute(png).parent_path();
+  // A program named by a relative path is found from here, not from the figure's folder.
+  const std::string program =
+      f.gnuplot.find('/') == std::string::npos ? f.gnuplot : fs::absolute(f.gnuplot).string();
+  const int code = run_shell("cd " + shell_quote(folder.string()) + " && " + shell_quote(program) + " " +
+                                 shell_quote(png.stem().string() + ".gp"),
+                             out);
   if (code == 127) {
     throw InputError(fmt::format("'{}' was not found: the plots need gnuplot (apt-get install gnuplot-nox; "
                                  "`cdm report --no-plots` writes the tables alone)",
@@ -166,8 +177,6 @@ void draw_lines(const Figure& f, const std::vector<Panel>& panels, int columns) 
                            : "plot " + plot + "\n";
   }
   if (rows * columns > 1) script += "unset multiplot\n";
-  // Relative data paths: gnuplot runs with the figure's folder as its working directory.
-  script = fmt::format("cd {}\n", q(fs::absolute(fs::path(f.path)).parent_path().string())) + script;
   run_gnuplot(f, script, data);
 }
 
@@ -194,7 +203,6 @@ void draw_estimates(const Figure& f, const std::vector<std::string>& titles, con
     script += fmt::format("plot {} index {} using 1:2:3:4:xtic(5) with yerrorbars lc 1 lw 2 pt 7 ps 1.5\n", q(dat), p);
   }
   if (rows * columns > 1) script += "unset multiplot\n";
-  script = fmt::format("cd {}\n", q(fs::absolute(fs::path(f.path)).parent_path().string())) + script;
   run_gnuplot(f, script, data);
 }
 

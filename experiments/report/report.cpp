@@ -582,12 +582,13 @@ Report write_report(const ReportOptions& o) {
     return label == o.reference || label.rfind(o.reference + " ", 0) == 0;
   };
   // Series in panels of at most five: the featured ones in every panel, on top, the others the
-  // rest of five at a time. Where more than five are featured (a grid of the reference's variants),
-  // only the reference itself is repeated and its variants take turns, four at a time.
+  // rest of five at a time. Where the featured ones alone fill a panel and others are left (a grid
+  // of the reference's variants), only the reference itself is repeated and its variants take
+  // turns, four at a time.
   const auto small_multiples = [&](const std::vector<Series>& series) {
     std::vector<Series> top, rest;
     for (const auto& c : series) (featured(c.title) ? top : rest).push_back(c);
-    if (top.size() > 5) {
+    if (top.size() > 5 || (top.size() == 5 && !rest.empty())) {
       std::vector<Series> reference, variants;
       for (const auto& t : top) (label_of(t.title) == o.reference ? reference : variants).push_back(t);
       rest.insert(rest.begin(), variants.begin(), variants.end());
@@ -782,15 +783,13 @@ Report write_report(const ReportOptions& o) {
         if (g.env == es.env) budget = std::max(budget, g.steps_max);
       }
       for (const auto& p : published_points(es.env)) {
-        // The published value at the largest budget reached here, if the source has one at or below it.
-        if (p.env_steps > budget) continue;
-        bool later = false;
-        for (const auto& q : published_points(es.env)) later = later || (q.algo == p.algo && q.env_steps > p.env_steps && q.env_steps <= budget);
-        if (!later) {
-          guides.push_back({fmt::format("{} published at {} steps: {}", p.algo, fmt_steps(static_cast<double>(p.env_steps)),
-                                        fmt_num(p.value, d)),
-                            p.value});
-        }
+        // A published value only at the budget reached here: a line across the panel compares the
+        // runs' final returns with it, and one from an earlier budget would compare them with
+        // another point of the published curve.
+        if (p.env_steps != budget) continue;
+        guides.push_back({fmt::format("{} published at {} steps: {}", p.algo, fmt_steps(static_cast<double>(p.env_steps)),
+                                      fmt_num(p.value, d)),
+                          p.value});
       }
       std::vector<Panel> panels;
       for (auto& chunk : small_multiples(curves)) {

@@ -15,6 +15,7 @@
 #include "cdm/core/config.h"
 #include "cdm/core/file_lock.h"
 #include "experiments/algorithms.h"
+#include "experiments/build_info.h"
 #include "experiments/run.h"
 #include "experiments/tensorboard.h"
 #include "tests/support/error_of.h"
@@ -79,6 +80,13 @@ TEST(TrainRun, WritesTheRunDirectory) {
   EXPECT_TRUE(j.contains("versions"));
   EXPECT_EQ(j["device"], "cpu");
   EXPECT_EQ(j["runtime"]["gemm"], "onednn");  // which products the run's layers used
+  // Provenance: the build's commit, whether its tree had local changes, its type, the BLAS kernel.
+  const auto build = experiments::build_info();
+  EXPECT_EQ(j["build"]["commit"], build.commit);
+  EXPECT_FALSE(j["build"]["commit"].get<std::string>().empty());
+  EXPECT_EQ(j["build"]["modified"], build.modified);
+  EXPECT_EQ(j["build"]["build_type"], build.build_type);
+  EXPECT_FALSE(j["runtime"]["blas_kernel"].get<std::string>().empty());
   // The resolved config reloads to the same values.
   const auto back = experiments::load_run_config(dir.string());
   EXPECT_EQ(back.settings<agents::CdmSettings>().schedule.iteration_steps, 100);

@@ -2,6 +2,7 @@
 // is drawn, not an error; a log axis keeps every band on it.
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -111,4 +112,30 @@ TEST(Plots, ALogAxisOfManyDecadesKeepsOneLabelPerDecade) {
   const auto script = cdm::test::read_file(tmp.path() / "wide.gp");
   EXPECT_EQ(script.find("set ytics ("), std::string::npos) << script;
   EXPECT_NE(script.find("set ytics autofreq"), std::string::npos) << script;
+}
+
+TEST(Plots, AScriptRedrawsItsFigureAfterTheFolderMoves) {
+  cdm::test::TempDir tmp;
+  fs::create_directories(tmp.path() / "report");
+  Panel lines{"return", "env steps", "return", {{"cdm", {1, 2, 3}, {1, 2, 3}, {0, 1, 2}, {2, 3, 4}}}, false,
+              {{"random policy", 0.5}}};
+  Figure f;
+  f.path = (tmp.path() / "report" / "curves.png").string();
+  ASSERT_NO_THROW(draw_lines(f, {lines, lines}, 2));
+  Figure g;
+  g.path = (tmp.path() / "report" / "finals.png").string();
+  ASSERT_NO_THROW(draw_estimates(g, {"final"}, "return", {{{"cdm", 1.0, 0.5, 1.5}}}, 1));
+  for (const char* name : {"curves.gp", "finals.gp"}) {
+    const auto script = cdm::test::read_file(tmp.path() / "report" / name);
+    EXPECT_EQ(script.find(tmp.path().string()), std::string::npos) << name << ":\n" << script;
+  }
+  // The folder elsewhere: each script, run inside it, draws its figure again.
+  fs::rename(tmp.path() / "report", tmp.path() / "moved");
+  for (const char* name : {"curves", "finals"}) {
+    const auto png = tmp.path() / "moved" / (std::string(name) + ".png");
+    fs::remove(png);
+    const std::string cmd = "cd '" + (tmp.path() / "moved").string() + "' && gnuplot " + name + ".gp 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    EXPECT_TRUE(fs::exists(png)) << png;
+  }
 }

@@ -14,6 +14,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "cdm/agents/cdm_agent.h"
 #include "cdm/core/config.h"
 #include "cdm/core/error.h"
 #include "experiments/algorithms.h"
@@ -228,4 +229,127 @@ TEST(Report, RunsWithoutAFirstEvaluationAreLeftOutAndCounted) {
   } catch (const cdm::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("has a first evaluation yet"));
   }
+}
+
+namespace {
+
+// The `plot` lines of a figure's gnuplot script.
+std::vector<std::string> plot_lines(const fs::path& gp) {
+  std::istringstream in(cdm::test::read_file(gp));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("plot ", 0) == 0) lines.push_back(line);
+  }
+  return lines;
+}
+
+size_t methods_in(const std::string& plot_line) {  // a method's line is 2 wide, a guide's 1.5
+  size_t n = 0;
+  for (size_t at = plot_line.find(" lw 2 "); at != std::string::npos; at = plot_line.find(" lw 2 ", at + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(Report, TheCurvesDrawTheRandomPolicyAndAPublishedValueOnlyAtTheRunsBudget) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed";
+  cdm::test::TempDir tmp;
+  // Reacher at 30,000 env steps, where TD3's published curve has a value, and at 25,000, where not.
+  for (const int k : {30, 25}) {
+    const auto runs = tmp.path() / fmt::format("runs{}", k);
+    for (uint64_t s = 0; s < 2; ++s) {
+      std::vector<double> returns(static_cast<size_t>(k), -5.0);
+      returns.front() = -30.0;
+      write_run(runs / fmt::format("reacher-cdm-s{}", s), "cdm", "reacher", s, returns);
+      write_run(runs / fmt::format("reacher-td3-s{}", s), "td3", "reacher", s, returns);
+    }
+    auto o = options(runs);
+    o.plots = true;
+    o.out_dir = (tmp.path() / fmt::format("report{}", k)).string();
+    write_report(o);
+    const auto gp = cdm::test::read_file(tmp.path() / fmt::format("report{}", k) / "curves-reacher.gp");
+    EXPECT_THAT(gp, HasSubstr("title 'random policy ("));
+    if (k == 30) {
+      EXPECT_THAT(gp, HasSubstr("title 'td3 published at 30.0k steps: -4.7"));
+    } else {
+      EXPECT_THAT(gp, ::testing::Not(HasSubstr("published"))) << gp;
+    }
+  }
+}
+
+TEST(Report, TheReferenceAndItsAblationAreDrawnOnTopWithAlphaSquaredOnTheEnergyRatio) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed";
+  cdm::test::TempDir tmp;
+  const auto runs = tmp.path() / "runs";
+  for (uint64_t s = 0; s < 2; ++s) {
+    write_run(runs / fmt::format("pendulum-cdm-s{}", s), "cdm", "pendulum", s, {-1400, -600, -170});
+    write_run(runs / fmt::format("pendulum-cdm_no_contraction-s{}", s), "cdm", "pendulum", s, {-1400, -620, -175}, 0.0);
+    write_run(runs / fmt::format("pendulum-sac-s{}", s), "sac", "pendulum", s, {-1400, -700, -180});
+    write_run(runs / fmt::format("pendulum-mbpo-s{}", s), "mbpo", "pendulum", s, {-1400, -650, -160});
+    // CDM's runs log the model's energy ratio.
+    for (const char* name : {"pendulum-cdm-s{}", "pendulum-cdm_no_contraction-s{}"}) {
+      std::ofstream m(runs / fmt::format(name, s) / "metrics.csv");
+      m << "iteration,env_steps,wall_s,eval_return,eval_return_std,beta_stab,energy_ratio\n"
+        << "1,1000,1,-1400,1,0.1,1.5\n2,2000,2,-600,1,0.1,1.1\n3,3000,3,-170,1,0.1,0.8\n";
+    }
+  }
+  auto o = options(runs);
+  o.plots = true;
+  o.out_dir = (tmp.path() / "report").string();
+  write_report(o);
+  const auto curves = plot_lines(tmp.path() / "report" / "curves-pendulum.gp");
+  ASSERT_EQ(curves.size(), 1u);
+  const auto& line = curves[0];
+  // Drawn in order, the last on top: both CDM groups after both others.
+  const auto last_other = std::max(line.find("title 'sac'"), line.find("title 'mbpo'"));
+  ASSERT_NE(line.find("title 'sac'"), std::string::npos) << line;
+  ASSERT_NE(line.find("title 'mbpo'"), std::string::npos) << line;
+  EXPECT_GT(line.find("title 'cdm'"), last_other) << line;
+  EXPECT_GT(line.find("title 'cdm stability.beta_stab_init=0'"), last_other) << line;
+  const auto stability = cdm::test::read_file(tmp.path() / "report" / "stability-pendulum.gp");
+  const auto alpha = cdm::experiments::make_run_config("cdm").settings<cdm::agents::CdmSettings>().contraction.alpha;
+  EXPECT_THAT(stability, HasSubstr(fmt::format("title 'alpha^2 = {:.4g}'", alpha * alpha)));
+}
+
+TEST(Report, FiveGroupsOfTheReferenceBesideAnotherMethodStillMakePanelsOfAtMostFive) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed";
+  cdm::test::TempDir tmp;
+  write_run(tmp.path() / "runs" / "pendulum-cdm-s0", "cdm", "pendulum", 0, {-1400, -600, -170});
+  write_run(tmp.path() / "runs" / "pendulum-sac-s0", "sac", "pendulum", 0, {-1400, -700, -180});
+  for (const char* alpha : {"0.9", "0.93", "0.97", "0.99"}) {
+    const auto dir = tmp.path() / "runs" / fmt::format("pendulum-alpha_{}-s0", alpha);
+    write_run(dir, "cdm", "pendulum", 0, {-1400, -650, -171});
+    auto c = load_run_config(dir.string());
+    cdm::config::apply_override(c, fmt::format("contraction.alpha={}", alpha));
+    std::ofstream(dir / "config.yaml") << cdm::config::to_yaml(c);
+  }
+  auto o = options(tmp.path() / "runs");
+  o.plots = true;
+  o.out_dir = (tmp.path() / "report").string();
+  write_report(o);
+  const auto panels = plot_lines(tmp.path() / "report" / "curves-pendulum.gp");
+  EXPECT_EQ(panels.size(), 2u);
+  bool sac = false;
+  for (const auto& line : panels) {
+    EXPECT_LE(methods_in(line), 5u) << line;
+    EXPECT_THAT(line, HasSubstr("title 'cdm'"));
+    sac = sac || line.find("title 'sac'") != std::string::npos;
+  }
+  EXPECT_TRUE(sac);
+}
+
+TEST(Report, AnEnvironmentWhereEveryMethodIsAtTheMaximumIsLeftOutOfTheAggregatesAndNamed) {
+  cdm::test::TempDir tmp;
+  const auto runs = tmp.path() / "runs";
+  for (uint64_t s = 0; s < 2; ++s) {
+    write_run(runs / fmt::format("cartpole-cdm-s{}", s), "cdm", "cartpole_continuous", s, {20, 200, 200});
+    write_run(runs / fmt::format("cartpole-sac-s{}", s), "sac", "cartpole_continuous", s, {20, 199, 198});
+    write_run(runs / fmt::format("pendulum-cdm-s{}", s), "cdm", "pendulum", s, {-1400, -600, -170});
+    write_run(runs / fmt::format("pendulum-sac-s{}", s), "sac", "pendulum", s, {-1400, -700, -180});
+  }
+  auto o = options(runs);
+  o.out_dir = (tmp.path() / "report").string();
+  const auto rep = write_report(o);
+  EXPECT_THAT(rep.markdown, HasSubstr("Left out: cartpole_continuous (every method's final mean within 2.5 % of the maximum return)"));
+  EXPECT_THAT(rep.markdown, HasSubstr("| pendulum |")) << rep.markdown;
 }

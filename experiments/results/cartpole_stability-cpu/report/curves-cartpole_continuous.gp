@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/cartpole_stability-cpu/report'
+# curves-cartpole_continuous.png: run in this folder, `gnuplot curves-cartpole_continuous.gp`
 set terminal pngcairo size 640,420 noenhanced font ',10'
-set output '/work/main/experiments/results/cartpole_stability-cpu/report/curves-cartpole_continuous.png'
+set output 'curves-cartpole_continuous.png'
 set grid
 set datafile missing 'NaN'
 set title 'cartpole_continuous: evaluation return (mean over seeds, 95 % CI band)'

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/cartpole_stability-cpu/report'
+# stability-cartpole_continuous.png: run in this folder, `gnuplot stability-cartpole_continuous.gp`
 set terminal pngcairo size 1280,420 noenhanced font ',10'
-set output '/work/main/experiments/results/cartpole_stability-cpu/report/stability-cartpole_continuous.png'
+set output 'stability-cartpole_continuous.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 1,2

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/cdm_paper_protocol/report'
+# curves-reacher.png: run in this folder, `gnuplot curves-reacher.gp`
 set terminal pngcairo size 640,420 noenhanced font ',10'
-set output '/work/main/experiments/results/cdm_paper_protocol/report/curves-reacher.png'
+set output 'curves-reacher.png'
 set grid
 set datafile missing 'NaN'
 set title 'reacher: evaluation return (mean over seeds, 95 % CI band)'
@@ -10,4 +10,4 @@ set key below
 unset logscale y
 set ytics autofreq
 set yrange [-49.1559101:-0.32788392]
-plot 'curves-reacher.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-reacher.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'curves-reacher.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-reacher.dat' index 1 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm stability.beta_stab_init=0', -42.834301 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (-42.83)', -4.6 with lines dt 2 lw 1.5 lc rgb '#666666' title 'td3 published at 100.0k steps: -4.60'
+plot 'curves-reacher.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-reacher.dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', 'curves-reacher.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-reacher.dat' index 1 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'cdm stability.beta_stab_init=0', -42.834301 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (-42.83)'

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/cdm_paper_protocol/report'
+# stability-walker2d.png: run in this folder, `gnuplot stability-walker2d.gp`
 set terminal pngcairo size 1280,420 noenhanced font ',10'
-set output '/work/main/experiments/results/cdm_paper_protocol/report/stability-walker2d.png'
+set output 'stability-walker2d.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 1,2

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/mujoco_budgets-cpu/report'
+# curves-reacher.png: run in this folder, `gnuplot curves-reacher.gp`
 set terminal pngcairo size 1280,420 noenhanced font ',10'
-set output '/work/main/experiments/results/mujoco_budgets-cpu/report/curves-reacher.png'
+set output 'curves-reacher.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 1,2

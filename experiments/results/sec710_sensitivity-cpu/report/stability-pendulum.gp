@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/sec710_sensitivity-cpu/report'
+# stability-pendulum.png: run in this folder, `gnuplot stability-pendulum.gp`
 set terminal pngcairo size 1280,2100 noenhanced font ',10'
-set output '/work/main/experiments/results/sec710_sensitivity-cpu/report/stability-pendulum.png'
+set output 'stability-pendulum.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 5,2

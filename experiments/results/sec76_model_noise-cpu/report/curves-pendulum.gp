@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/sec76_model_noise-cpu/report'
+# curves-pendulum.png: run in this folder, `gnuplot curves-pendulum.gp`
 set terminal pngcairo size 1280,840 noenhanced font ',10'
-set output '/work/main/experiments/results/sec76_model_noise-cpu/report/curves-pendulum.png'
+set output 'curves-pendulum.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 2,2

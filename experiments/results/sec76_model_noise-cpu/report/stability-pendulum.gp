@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/sec76_model_noise-cpu/report'
+# stability-pendulum.png: run in this folder, `gnuplot stability-pendulum.gp`
 set terminal pngcairo size 1280,420 noenhanced font ',10'
-set output '/work/main/experiments/results/sec76_model_noise-cpu/report/stability-pendulum.png'
+set output 'stability-pendulum.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 1,2

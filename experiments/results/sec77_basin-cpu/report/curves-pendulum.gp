@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/sec77_basin-cpu/report'
+# curves-pendulum.png: run in this folder, `gnuplot curves-pendulum.gp`
 set terminal pngcairo size 640,420 noenhanced font ',10'
-set output '/work/main/experiments/results/sec77_basin-cpu/report/curves-pendulum.png'
+set output 'curves-pendulum.png'
 set grid
 set datafile missing 'NaN'
 set title 'pendulum: evaluation return (mean over seeds, 95 % CI band)'

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/sec77_basin-cpu/report'
+# curves-reacher.png: run in this folder, `gnuplot curves-reacher.gp`
 set terminal pngcairo size 640,420 noenhanced font ',10'
-set output '/work/main/experiments/results/sec77_basin-cpu/report/curves-reacher.png'
+set output 'curves-reacher.png'
 set grid
 set datafile missing 'NaN'
 set title 'reacher: evaluation return (mean over seeds, 95 % CI band)'

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/sec77_basin-cpu/report'
+# curves-walker2d.png: run in this folder, `gnuplot curves-walker2d.gp`
 set terminal pngcairo size 640,420 noenhanced font ',10'
-set output '/work/main/experiments/results/sec77_basin-cpu/report/curves-walker2d.png'
+set output 'curves-walker2d.png'
 set grid
 set datafile missing 'NaN'
 set title 'walker2d: evaluation return (mean over seeds, 95 % CI band)'

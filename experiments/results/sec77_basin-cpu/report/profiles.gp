@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/sec77_basin-cpu/report'
+# profiles.png: run in this folder, `gnuplot profiles.gp`
 set terminal pngcairo size 640,420 noenhanced font ',10'
-set output '/work/main/experiments/results/sec77_basin-cpu/report/profiles.png'
+set output 'profiles.png'
 set grid
 set datafile missing 'NaN'
 set title 'performance profiles (fraction of runs with normalised score > tau)'

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/table3_wall_time-cpu/report'
+# curves-half_cheetah.png: run in this folder, `gnuplot curves-half_cheetah.gp`
 set terminal pngcairo size 640,420 noenhanced font ',10'
-set output '/work/main/experiments/results/table3_wall_time-cpu/report/curves-half_cheetah.png'
+set output 'curves-half_cheetah.png'
 set grid
 set datafile missing 'NaN'
 set title 'half_cheetah: evaluation return (mean over seeds, 95 % CI band)'
@@ -9,5 +9,5 @@ set ylabel 'return'
 set key below
 unset logscale y
 set ytics autofreq
-set yrange [-757.081748:5977.98754]
-plot 'curves-half_cheetah.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-half_cheetah.dat' index 0 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'mbpo', 'curves-half_cheetah.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'curves-half_cheetah.dat' index 1 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'sac', 'curves-half_cheetah.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-half_cheetah.dat' index 2 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', -292.594211 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (-292.6)', 5513.5 with lines dt 2 lw 1.5 lc rgb '#666666' title 'td3 published at 100.0k steps: 5513.5'
+set yrange [-515.042548:2710.45834]
+plot 'curves-half_cheetah.dat' index 0 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#ff7f0e' notitle, 'curves-half_cheetah.dat' index 0 using 1:2 with lines lw 2 lc rgb '#ff7f0e' dt 1 title 'mbpo', 'curves-half_cheetah.dat' index 1 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#2ca02c' notitle, 'curves-half_cheetah.dat' index 1 using 1:2 with lines lw 2 lc rgb '#2ca02c' dt 1 title 'sac', 'curves-half_cheetah.dat' index 2 using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '#1f77b4' notitle, 'curves-half_cheetah.dat' index 2 using 1:2 with lines lw 2 lc rgb '#1f77b4' dt 1 title 'cdm', -292.594211 with lines dt 2 lw 1.5 lc rgb '#222222' title 'random policy (-292.6)'

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/table3_wall_time-cpu/report'
+# final-returns.png: run in this folder, `gnuplot final-returns.gp`
 set terminal pngcairo size 1920,840 noenhanced font ',10'
-set output '/work/main/experiments/results/table3_wall_time-cpu/report/final-returns.png'
+set output 'final-returns.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 2,3

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/table4_final-cpu/report'
+# curves-reacher.png: run in this folder, `gnuplot curves-reacher.gp`
 set terminal pngcairo size 1280,840 noenhanced font ',10'
-set output '/work/main/experiments/results/table4_final-cpu/report/curves-reacher.png'
+set output 'curves-reacher.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 2,2

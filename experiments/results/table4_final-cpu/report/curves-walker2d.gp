@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/table4_final-cpu/report'
+# curves-walker2d.png: run in this folder, `gnuplot curves-walker2d.gp`
 set terminal pngcairo size 1280,840 noenhanced font ',10'
-set output '/work/main/experiments/results/table4_final-cpu/report/curves-walker2d.png'
+set output 'curves-walker2d.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 2,2

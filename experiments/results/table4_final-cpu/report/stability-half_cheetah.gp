@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/table4_final-cpu/report'
+# stability-half_cheetah.png: run in this folder, `gnuplot stability-half_cheetah.gp`
 set terminal pngcairo size 1280,420 noenhanced font ',10'
-set output '/work/main/experiments/results/table4_final-cpu/report/stability-half_cheetah.png'
+set output 'stability-half_cheetah.png'
 set grid
 set datafile missing 'NaN'
 set multiplot layout 1,2

@@ -1,6 +1,6 @@
-cd '/work/main/experiments/results/table8_learned_ccm-cpu/report'
+# final-returns.png: run in this folder, `gnuplot final-returns.gp`
 set terminal pngcairo size 640,420 noenhanced font ',10'
-set output '/work/main/experiments/results/table8_learned_ccm-cpu/report/final-returns.png'
+set output 'final-returns.png'
 set grid
 set datafile missing 'NaN'
 set xtics rotate by -30 left
