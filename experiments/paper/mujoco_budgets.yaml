@@ -1,9 +1,10 @@
 # Budgets where published learning curves separate the methods: HalfCheetah at 100,000 env steps
 # (TD3's published curve, sfujim/TD3 learning_curves, 10 seeds: 3,352 ± 851 at 50k, 5,514 ± 554 at
 # 100k) and Reacher at 30,000 (−4.8 at 20k), CDM, CDM without its contraction term, CDM as the paper
-# writes it, MBPO, SAC and TD3, 5 seeds, each algorithm's `efficient` preset. Walker2d needs 200,000
-# env steps or more before learning shows in these methods' published curves: it is left to the
-# paper-scale grid (table4_final.yaml).
+# writes it, MBPO, SAC and TD3, 5 seeds, each algorithm's `efficient` preset. Walker2d is left to the
+# paper-scale grid (table4_final.yaml): TD3's published curve there is 770 ± 586 at 100k, 1,409 ± 966
+# at 150k and 2,421 ± 872 at 200k (the same learning_curves, 10 seeds), still far from its
+# asymptote and with a spread that hides the methods' differences below 150,000-200,000 env steps.
 #
 # Every run of one seed evaluates from the same start states (the run's evaluation seed), so the
 # methods are compared seed by seed (paired). Evaluations: 10 episodes every 5,000 env steps on
