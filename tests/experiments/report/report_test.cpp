@@ -42,6 +42,33 @@ const Group& group(const Report& r, const std::string& env, const std::string& l
   throw std::runtime_error("no group " + env + " " + label);
 }
 
+// The `plot` lines of a figure's gnuplot script.
+std::vector<std::string> plot_lines(const fs::path& gp) {
+  std::istringstream in(cdm::test::read_file(gp));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("plot ", 0) == 0) lines.push_back(line);
+  }
+  return lines;
+}
+
+size_t methods_in(const std::string& plot_line) {  // a method's line is 2 wide, a guide's 1.5
+  size_t n = 0;
+  for (size_t at = plot_line.find(" lw 2 "); at != std::string::npos; at = plot_line.find(" lw 2 ", at + 1)) ++n;
+  return n;
+}
+
+// A one-seed run of CDM on Pendulum for each contraction rate: variants of the reference.
+void write_alpha_variants(const fs::path& runs, const std::vector<const char*>& alphas) {
+  for (const char* alpha : alphas) {
+    const auto dir = runs / fmt::format("pendulum-alpha_{}-s0", alpha);
+    write_run(dir, "cdm", "pendulum", 0, {-1400, -650, -171});
+    auto c = load_run_config(dir.string());
+    cdm::config::apply_override(c, fmt::format("contraction.alpha={}", alpha));
+    std::ofstream(dir / "config.yaml") << cdm::config::to_yaml(c);
+  }
+}
+
 }  // namespace
 
 TEST(Report, MethodsArePairedBySeedAndCorrectedForTheReportsComparisons) {
@@ -173,29 +200,18 @@ TEST(Report, ManyVariantsOfTheReferenceAreDrawnAsSmallMultiplesOfAtMostFive) {
   if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed";
   cdm::test::TempDir tmp;
   write_run(tmp.path() / "runs" / "pendulum-cdm-s0", "cdm", "pendulum", 0, {-1400, -600, -170});
-  for (const char* alpha : {"0.9", "0.93", "0.97", "0.98", "0.99"}) {
-    const auto dir = tmp.path() / "runs" / fmt::format("pendulum-alpha_{}-s0", alpha);
-    write_run(dir, "cdm", "pendulum", 0, {-1400, -650, -171});
-    auto c = load_run_config(dir.string());
-    cdm::config::apply_override(c, fmt::format("contraction.alpha={}", alpha));
-    std::ofstream(dir / "config.yaml") << cdm::config::to_yaml(c);
-  }
+  write_alpha_variants(tmp.path() / "runs", {"0.9", "0.93", "0.97", "0.98", "0.99"});
   auto o = options(tmp.path() / "runs");
   o.plots = true;
   o.out_dir = (tmp.path() / "report").string();
   write_report(o);
   // Six groups, all of them cdm's: two panels, the reference in each, at most five lines in each.
-  std::istringstream gp(cdm::test::read_file(tmp.path() / "report" / "curves-pendulum.gp"));
-  int panels = 0;
-  for (std::string line; std::getline(gp, line);) {
-    if (line.rfind("plot ", 0) != 0) continue;
-    ++panels;
-    size_t methods = 0;  // a method's line is 2 wide, a guide's 1.5
-    for (size_t at = line.find(" lw 2 "); at != std::string::npos; at = line.find(" lw 2 ", at + 1)) ++methods;
-    EXPECT_LE(methods, 5u) << line;
+  const auto panels = plot_lines(tmp.path() / "report" / "curves-pendulum.gp");
+  EXPECT_EQ(panels.size(), 2u);
+  for (const auto& line : panels) {
+    EXPECT_LE(methods_in(line), 5u) << line;
     EXPECT_THAT(line, HasSubstr("title 'cdm'"));
   }
-  EXPECT_EQ(panels, 2);
 }
 
 TEST(Report, RunsWithoutAFirstEvaluationAreLeftOutAndCounted) {
@@ -231,25 +247,6 @@ TEST(Report, RunsWithoutAFirstEvaluationAreLeftOutAndCounted) {
   }
 }
 
-namespace {
-
-// The `plot` lines of a figure's gnuplot script.
-std::vector<std::string> plot_lines(const fs::path& gp) {
-  std::istringstream in(cdm::test::read_file(gp));
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("plot ", 0) == 0) lines.push_back(line);
-  }
-  return lines;
-}
-
-size_t methods_in(const std::string& plot_line) {  // a method's line is 2 wide, a guide's 1.5
-  size_t n = 0;
-  for (size_t at = plot_line.find(" lw 2 "); at != std::string::npos; at = plot_line.find(" lw 2 ", at + 1)) ++n;
-  return n;
-}
-
-}  // namespace
 
 TEST(Report, TheCurvesDrawTheRandomPolicyAndAPublishedValueOnlyAtTheRunsBudget) {
   if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed";
@@ -316,13 +313,7 @@ TEST(Report, FiveGroupsOfTheReferenceBesideAnotherMethodStillMakePanelsOfAtMostF
   cdm::test::TempDir tmp;
   write_run(tmp.path() / "runs" / "pendulum-cdm-s0", "cdm", "pendulum", 0, {-1400, -600, -170});
   write_run(tmp.path() / "runs" / "pendulum-sac-s0", "sac", "pendulum", 0, {-1400, -700, -180});
-  for (const char* alpha : {"0.9", "0.93", "0.97", "0.99"}) {
-    const auto dir = tmp.path() / "runs" / fmt::format("pendulum-alpha_{}-s0", alpha);
-    write_run(dir, "cdm", "pendulum", 0, {-1400, -650, -171});
-    auto c = load_run_config(dir.string());
-    cdm::config::apply_override(c, fmt::format("contraction.alpha={}", alpha));
-    std::ofstream(dir / "config.yaml") << cdm::config::to_yaml(c);
-  }
+  write_alpha_variants(tmp.path() / "runs", {"0.9", "0.93", "0.97", "0.99"});
   auto o = options(tmp.path() / "runs");
   o.plots = true;
   o.out_dir = (tmp.path() / "report").string();
